@@ -1,0 +1,1 @@
+//! The `#[kane_model]` attribute (work in progress).

@@ -1,0 +1,1 @@
+//! Symbolic engine and Kane derivation (work in progress).

@@ -1,0 +1,1 @@
+//! The paper spacecraft models (work in progress).
