@@ -1,1 +1,5 @@
-//! Symbolic engine and Kane derivation (work in progress).
+//! The symbolic engine and the compile-time Kane derivation behind `#[kane_model]`.
+//!
+//! - [`expr`]: the hash-consed expression graph (algebra, calculus, printing, evaluation).
+
+pub mod expr;
