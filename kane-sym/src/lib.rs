@@ -1,5 +1,21 @@
 //! The symbolic engine and the compile-time Kane derivation behind `#[kane_model]`.
 //!
-//! - [`expr`]: the hash-consed expression graph (algebra, calculus, printing, evaluation).
+//! The macro is a pipeline of separate stages, each a module:
+//! 1. [`model::syntax`]: the generic syntax of the attribute (syn);
+//! 2. [`model::declare`]: meaning for each construct (reference, root, body, joint);
+//! 3. [`model::analyse`]: names resolved, the body tree checked, errors collected ([`ctxt`]);
+//! 4. [`kane`]: Kane's equations on the expression graph ([`expr`], [`frames`], [`solve`]);
+//! 5. [`codegen`]: straight-line Rust through `quote`.
+//!
+//! [`expand`] runs them all; `kane-derive` is a thin shell around it.
 
+pub mod codegen;
+pub mod ctxt;
+mod expand;
 pub mod expr;
+pub mod frames;
+pub mod kane;
+pub mod model;
+pub mod solve;
+
+pub use expand::{derive_model, expand};

@@ -1,1 +1,10 @@
-//! The paper spacecraft models (work in progress).
+//! The paper's spacecraft as `#[kane_model]` structs.
+//!
+//! - [`RigidBody`]: one rigid body, 6 degrees of freedom (MODEL.md `rigid_body`).
+//! - [`TwoBody`]: bus and rotor on a revolute joint, 7 degrees of freedom (`two_body`).
+
+pub mod rigid_body;
+pub mod two_body;
+
+pub use rigid_body::RigidBody;
+pub use two_body::TwoBody;

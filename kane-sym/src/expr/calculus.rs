@@ -21,7 +21,12 @@ impl Graph {
         self.depends_memo(id, pred, &mut memo)
     }
 
-    fn depends_memo(&self, id: Id, pred: &dyn Fn(Symbol) -> bool, memo: &mut HashMap<Id, bool>) -> bool {
+    fn depends_memo(
+        &self,
+        id: Id,
+        pred: &dyn Fn(Symbol) -> bool,
+        memo: &mut HashMap<Id, bool>,
+    ) -> bool {
         if let Some(&d) = memo.get(&id) {
             return d;
         }
@@ -46,7 +51,9 @@ impl Graph {
     /// Partial derivatives of several expressions with respect to one symbol, sharing the memo.
     pub fn diff_all(&mut self, ids: &[Id], var: Symbol) -> Vec<Id> {
         let mut memo = HashMap::new();
-        ids.iter().map(|&i| self.diff_memo(i, var, &mut memo)).collect()
+        ids.iter()
+            .map(|&i| self.diff_memo(i, var, &mut memo))
+            .collect()
     }
 
     fn diff_memo(&mut self, id: Id, var: Symbol, memo: &mut HashMap<Id, Id>) -> Id {
@@ -107,7 +114,9 @@ impl Graph {
     /// Replaces symbols by expressions everywhere in `ids`.
     pub fn substitute(&mut self, ids: &[Id], map: &HashMap<Symbol, Id>) -> Vec<Id> {
         let mut memo = HashMap::new();
-        ids.iter().map(|&i| self.subst_memo(i, map, &mut memo)).collect()
+        ids.iter()
+            .map(|&i| self.subst_memo(i, map, &mut memo))
+            .collect()
     }
 
     fn subst_memo(&mut self, id: Id, map: &HashMap<Symbol, Id>, memo: &mut HashMap<Id, Id>) -> Id {

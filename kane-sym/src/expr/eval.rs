@@ -32,9 +32,11 @@ impl<'g, F: Fn(Symbol) -> f64> Evaluator<'g, F> {
         let v = match self.graph.node(id) {
             Node::Num(r) => r.to_f64(),
             Node::Sym(s) => (self.leaf)(*s),
-            Node::Add { terms, constant } => terms
-                .iter()
-                .fold(constant.to_f64(), |acc, &(t, c)| acc + c.to_f64() * self.value(t)),
+            Node::Add { terms, constant } => {
+                terms.iter().fold(constant.to_f64(), |acc, &(t, c)| {
+                    acc + c.to_f64() * self.value(t)
+                })
+            }
             Node::Mul(factors) => factors
                 .iter()
                 .fold(1.0, |acc, &(f, p)| acc * self.value(f).powi(p)),

@@ -18,6 +18,7 @@ mod eval;
 mod print;
 mod rational;
 
+pub use calculus::NotLinear;
 pub use eval::Evaluator;
 pub use print::OpCounts;
 pub use rational::Rational;
@@ -29,6 +30,10 @@ use std::collections::{BTreeMap, HashMap};
 pub struct Id(u32);
 
 impl Id {
+    pub fn from_index(index: usize) -> Id {
+        Id(u32::try_from(index).expect("expression graph exceeds 2^32 nodes"))
+    }
+
     pub fn index(self) -> usize {
         self.0 as usize
     }

@@ -57,14 +57,30 @@ impl Graph {
                 ops.mul = terms.iter().filter(|(_, c)| !c.abs().is_one()).count();
             }
             Node::Mul(factors) => {
-                let up: i32 = factors.iter().filter(|f| f.1 > 0).map(|f| f.1).sum();
-                let down: i32 = factors.iter().filter(|f| f.1 < 0).map(|f| -f.1).sum();
-                ops.mul = (up.max(1) - 1 + (down.max(1) - 1)) as usize;
-                ops.div = usize::from(down > 0);
+                // Negative powers multiply by a reciprocal computed once per base (see
+                // `reciprocal_bases`), so a product costs only multiplications.
+                let n: i32 = factors.iter().map(|f| f.1.abs()).sum();
+                ops.mul = (n - 1) as usize;
             }
             Node::Sin(_) | Node::Cos(_) | Node::Sqrt(_) => ops.func = 1,
         }
         ops
+    }
+
+    /// For each node, whether some live product divides by it: the generated code computes
+    /// its reciprocal once (`let rN = 1.0 / tN;`) and multiplies by that.
+    pub fn reciprocal_bases(&self, live: &[bool]) -> Vec<bool> {
+        let mut recip = vec![false; self.len()];
+        for (i, _) in live.iter().enumerate().filter(|(_, &l)| l) {
+            if let Node::Mul(factors) = self.node(Id(i as u32)) {
+                for &(f, p) in factors.iter() {
+                    if p < 0 {
+                        recip[f.index()] = true;
+                    }
+                }
+            }
+        }
+        recip
     }
 
     /// Operation count of the straight-line code that evaluates all of `roots`.
@@ -75,9 +91,9 @@ impl Graph {
             let ops = self.node_ops(Id(i as u32));
             total.add += ops.add;
             total.mul += ops.mul;
-            total.div += ops.div;
             total.func += ops.func;
         }
+        total.div = self.reciprocal_bases(&live).iter().filter(|&&r| r).count();
         total
     }
 

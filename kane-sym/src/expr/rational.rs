@@ -121,10 +121,11 @@ impl Rational {
     pub fn add(self, o: Rational) -> Rational {
         let g = gcd(self.den, o.den);
         let den = (self.den / g).checked_mul(o.den);
-        let num = self
-            .num
-            .checked_mul(o.den / g)
-            .and_then(|a| o.num.checked_mul(self.den / g).and_then(|b| a.checked_add(b)));
+        let num = self.num.checked_mul(o.den / g).and_then(|a| {
+            o.num
+                .checked_mul(self.den / g)
+                .and_then(|b| a.checked_add(b))
+        });
         Rational::checked(num, den)
     }
 

@@ -1,0 +1,538 @@
+//! Stage 5 of the macro: straight-line Rust from the derived equations.
+//!
+//! Every live interior node of the graph becomes one `let tN: f64 = ...;` in id order (children
+//! first), so common subexpressions are computed once. Products divide by multiplying with a
+//! reciprocal computed once per denominator. The code works on static nalgebra types, allocates
+//! nothing and calls nothing but `sin`, `cos` and `sqrt`.
+
+use proc_macro2::{Literal, TokenStream};
+use quote::{format_ident, quote};
+
+use crate::expr::{Graph, Id, Node, OpCounts, Rational, Symbol, SymbolKind};
+use crate::frames::{Mat3, Vec3};
+use crate::kane::Equations;
+use crate::model::Model;
+
+/// The path the generated code uses for the runtime crate.
+fn runtime() -> TokenStream {
+    quote!(::kane_runtime)
+}
+
+fn literal(r: Rational) -> TokenStream {
+    let lit = Literal::f64_suffixed(r.to_f64());
+    quote!(#lit)
+}
+
+/// Local names of leaves, stable and readable.
+fn leaf_ident(model: &Model, s: Symbol) -> proc_macro2::Ident {
+    let i = s.index as usize;
+    match s.kind {
+        SymbolKind::Param => format_ident!("p_{}", model.params[i]),
+        SymbolKind::Coordinate => format_ident!("q_{}", model.q_names[i]),
+        SymbolKind::Speed => format_ident!("u_{}", model.u_names[i]),
+        SymbolKind::Time => format_ident!("time"),
+        SymbolKind::Input => format_ident!("load_{}_{}", i / 6, i % 6),
+    }
+}
+
+/// Straight-line code for a set of roots, emitted in stages.
+struct Code<'a> {
+    g: &'a Graph,
+    model: &'a Model,
+    live: Vec<bool>,
+    recip: Vec<bool>,
+    emitted: Vec<bool>,
+}
+
+impl<'a> Code<'a> {
+    fn new(g: &'a Graph, model: &'a Model, roots: &[Id]) -> Code<'a> {
+        let live = g.live(roots);
+        let recip = g.reciprocal_bases(&live);
+        Code {
+            g,
+            model,
+            emitted: vec![false; g.len()],
+            live,
+            recip,
+        }
+    }
+
+    fn operand(&self, id: Id) -> TokenStream {
+        match self.g.node(id) {
+            Node::Num(r) => literal(*r),
+            Node::Sym(s) => {
+                let i = leaf_ident(self.model, *s);
+                quote!(#i)
+            }
+            _ => {
+                let t = format_ident!("t{}", id.index());
+                quote!(#t)
+            }
+        }
+    }
+
+    fn expression(&self, id: Id) -> TokenStream {
+        match self.g.node(id) {
+            Node::Num(_) | Node::Sym(_) => self.operand(id),
+            Node::Add { terms, constant } => {
+                let mut out = TokenStream::new();
+                for (k, &(t, c)) in terms.iter().enumerate() {
+                    let x = self.operand(t);
+                    let mag = c.abs();
+                    let term = if mag.is_one() {
+                        x
+                    } else {
+                        let m = literal(mag);
+                        quote!(#m * #x)
+                    };
+                    out.extend(match (k, c.is_negative()) {
+                        (0, false) => term,
+                        (0, true) => quote!(-#term),
+                        (_, false) => quote!(+ #term),
+                        (_, true) => quote!(- #term),
+                    });
+                }
+                if !constant.is_zero() {
+                    let m = literal(constant.abs());
+                    out.extend(if constant.is_negative() {
+                        quote!(- #m)
+                    } else {
+                        quote!(+ #m)
+                    });
+                }
+                out
+            }
+            Node::Mul(factors) => {
+                let mut items = Vec::new();
+                for &(f, p) in factors.iter() {
+                    let x = if p > 0 {
+                        self.operand(f)
+                    } else {
+                        let r = format_ident!("r{}", f.index());
+                        quote!(#r)
+                    };
+                    for _ in 0..p.abs() {
+                        items.push(x.clone());
+                    }
+                }
+                let mut items = items.into_iter();
+                let first = items.next().unwrap_or_else(|| quote!(1.0f64));
+                items.fold(first, |acc, x| quote!(#acc * #x))
+            }
+            Node::Sin(x) => {
+                let x = self.operand(*x);
+                quote!(#x.sin())
+            }
+            Node::Cos(x) => {
+                let x = self.operand(*x);
+                quote!(#x.cos())
+            }
+            Node::Sqrt(x) => {
+                let x = self.operand(*x);
+                quote!(#x.sqrt())
+            }
+        }
+    }
+
+    /// `let` statements for the live, selected nodes not emitted yet (leaves are bound by
+    /// `bind`, which receives each live selected symbol).
+    fn statements(
+        &mut self,
+        select: &dyn Fn(Id) -> bool,
+        bind: &dyn Fn(Symbol) -> TokenStream,
+    ) -> TokenStream {
+        let mut out = TokenStream::new();
+        for i in 0..self.g.len() {
+            let id = Id::from_index(i);
+            if !self.live[i] || self.emitted[i] || !select(id) {
+                continue;
+            }
+            self.emitted[i] = true;
+            match self.g.node(id) {
+                Node::Num(_) => {}
+                Node::Sym(s) => {
+                    let name = leaf_ident(self.model, *s);
+                    let value = bind(*s);
+                    out.extend(quote!(let #name: f64 = #value;));
+                }
+                _ => {
+                    let name = format_ident!("t{i}");
+                    let e = self.expression(id);
+                    out.extend(quote!(let #name: f64 = #e;));
+                }
+            }
+            if self.recip[i] {
+                let r = format_ident!("r{i}");
+                let x = self.operand(id);
+                out.extend(quote!(let #r: f64 = 1.0f64 / #x;));
+            }
+        }
+        out
+    }
+}
+
+fn vector3(code: &Code, v: &Vec3) -> TokenStream {
+    let rt = runtime();
+    let [a, b, c] = v.map(|x| code.operand(x));
+    quote!(#rt::nalgebra::Vector3::new(#a, #b, #c))
+}
+
+fn matrix3(code: &Code, m: &Mat3) -> TokenStream {
+    let rt = runtime();
+    let e: Vec<TokenStream> = m.iter().flatten().map(|&x| code.operand(x)).collect();
+    quote!(#rt::nalgebra::Matrix3::new(#(#e),*))
+}
+
+fn svector(code: &Code, v: &[Id]) -> TokenStream {
+    let rt = runtime();
+    let n = v.len();
+    let e: Vec<TokenStream> = v.iter().map(|&x| code.operand(x)).collect();
+    quote!(#rt::nalgebra::SVector::<f64, #n>::from([#(#e),*]))
+}
+
+fn smatrix(code: &Code, m: &[Vec<Id>]) -> TokenStream {
+    let rt = runtime();
+    let n = m.len();
+    // nalgebra builds a matrix from an array of columns.
+    let cols: Vec<TokenStream> = (0..n)
+        .map(|c| {
+            let e: Vec<TokenStream> = (0..n).map(|r| code.operand(m[r][c])).collect();
+            quote!([#(#e),*])
+        })
+        .collect();
+    quote!(#rt::nalgebra::SMatrix::<f64, #n, #n>::from([#(#cols),*]))
+}
+
+fn op_count_tokens(ops: OpCounts) -> TokenStream {
+    let rt = runtime();
+    let OpCounts {
+        add,
+        mul,
+        div,
+        func,
+    } = ops;
+    quote!(#rt::OpCount { add: #add, mul: #mul, div: #div, func: #func })
+}
+
+/// Everything the generated impl needs besides the token streams of its bodies.
+pub struct Generated {
+    pub tokens: TokenStream,
+    pub operations: Operations,
+}
+
+/// Operation counts per generated function.
+#[derive(Clone, Copy, Debug)]
+pub struct Operations {
+    pub qdot: OpCounts,
+    pub mass_matrix: OpCounts,
+    pub forcing: OpCounts,
+    pub kinematics: OpCounts,
+    pub derivatives: OpCounts,
+}
+
+fn kinematics_roots(eq: &Equations) -> Vec<Id> {
+    let mut roots = Vec::new();
+    for k in &eq.kinematics {
+        roots.extend(k.position);
+        roots.extend(k.dcm.iter().flatten());
+        roots.extend(k.angular_velocity);
+        roots.extend(k.velocity);
+    }
+    roots
+}
+
+pub fn operations(eq: &Equations) -> Operations {
+    let g = &eq.graph;
+    let a: Vec<Id> = eq.mass_matrix.iter().flatten().copied().collect();
+    let mut all = eq.qdot.clone();
+    all.extend(&eq.udot);
+    Operations {
+        qdot: g.op_counts(&eq.qdot),
+        mass_matrix: g.op_counts(&a),
+        forcing: g.op_counts(&eq.forcing),
+        kinematics: g.op_counts(&kinematics_roots(eq)),
+        derivatives: g.op_counts(&all),
+    }
+}
+
+/// The derived equations as text: partial velocities, q', A, w, with operation counts.
+pub fn equations_text(model: &Model, eq: &Equations, ops: &Operations) -> String {
+    let g = &eq.graph;
+    let mut outputs = Vec::new();
+    for (i, body) in model.bodies.iter().enumerate() {
+        for (k, u) in model.u_names.iter().enumerate() {
+            for c in 0..3 {
+                outputs.push((
+                    format!("partial_v[{}][{u}][{}]", body.name, c + 1),
+                    eq.partial_velocities[i][k][c],
+                ));
+            }
+        }
+        for (k, u) in model.u_names.iter().enumerate() {
+            for c in 0..3 {
+                outputs.push((
+                    format!("partial_w[{}][{u}][{}]", body.name, c + 1),
+                    eq.partial_angular_velocities[i][k][c],
+                ));
+            }
+        }
+    }
+    for (i, q) in model.q_names.iter().enumerate() {
+        outputs.push((format!("d/dt {q}"), eq.qdot[i]));
+    }
+    for k in 0..eq.forcing.len() {
+        for l in k..eq.forcing.len() {
+            outputs.push((
+                format!("A[{}][{}]", model.u_names[k], model.u_names[l]),
+                eq.mass_matrix[k][l],
+            ));
+        }
+    }
+    for (k, u) in model.u_names.iter().enumerate() {
+        outputs.push((format!("w[{u}]"), eq.forcing[k]));
+    }
+    format!(
+        "# Kane's equations of {}\n# q = ({}), u = ({}), bodies = ({})\n# q': {}\n# A: {}\n# w: {}\n# kinematics: {}\n# q' and u' with the LDL^T solve: {}\n{}",
+        model.ident,
+        model.q_names.join(", "),
+        model.u_names.join(", "),
+        model.bodies.iter().map(|b| b.name.as_str()).collect::<Vec<_>>().join(", "),
+        ops.qdot,
+        ops.mass_matrix,
+        ops.forcing,
+        ops.kinematics,
+        ops.derivatives,
+        g.listing(&outputs),
+    )
+}
+
+/// The `impl KaneModel for ...` of a model.
+pub fn generate(model: &Model, eq: &Equations) -> Generated {
+    let rt = runtime();
+    let g = &eq.graph;
+    let ident = &model.ident;
+    let (nq, nu, nb) = (model.q_names.len(), model.u_names.len(), model.bodies.len());
+    let ops = operations(eq);
+    let text = equations_text(model, eq, &ops);
+    let name = ident.to_string();
+    let q_names = &model.q_names;
+    let u_names = &model.u_names;
+    let body_names: Vec<&str> = model.bodies.iter().map(|b| b.name.as_str()).collect();
+    let params: Vec<String> = model.params.iter().map(|p| p.to_string()).collect();
+    let fields = &model.params;
+    let rate = match model.reference {
+        crate::model::Reference::Rotating {
+            rate: crate::model::ValueRef::Param(i),
+            ..
+        } => {
+            let p = &params[i];
+            quote!(::core::option::Option::Some(#p))
+        }
+        _ => quote!(::core::option::Option::None),
+    };
+
+    // Leaf bindings shared by every function.
+    let bind_state = |s: Symbol| -> TokenStream {
+        let i = s.index as usize;
+        match s.kind {
+            SymbolKind::Param => {
+                let f = &model.params[i];
+                quote!(self.#f)
+            }
+            SymbolKind::Coordinate => quote!(q[#i]),
+            SymbolKind::Speed => quote!(u[#i]),
+            SymbolKind::Time => quote!(0.0f64),
+            SymbolKind::Input => {
+                let (b, c) = (i / 6, i % 6);
+                if c < 3 {
+                    quote!(loads.force[#b][#c])
+                } else {
+                    let c = c - 3;
+                    quote!(loads.torque[#b][#c])
+                }
+            }
+        }
+    };
+    let all = |_: Id| true;
+
+    // qdot
+    let mut code = Code::new(g, model, &eq.qdot);
+    let body = code.statements(&all, &bind_state);
+    let out = svector(&code, &eq.qdot);
+    let qdot_fn = quote! {
+        fn qdot(&self, q: &#rt::nalgebra::SVector<f64, #nq>, u: &#rt::nalgebra::SVector<f64, #nu>) -> #rt::nalgebra::SVector<f64, #nq> {
+            #body
+            #out
+        }
+    };
+
+    // mass matrix
+    let a_roots: Vec<Id> = eq.mass_matrix.iter().flatten().copied().collect();
+    let mut code = Code::new(g, model, &a_roots);
+    let body = code.statements(&all, &bind_state);
+    let out = smatrix(&code, &eq.mass_matrix);
+    let mass_fn = quote! {
+        fn mass_matrix(&self, q: &#rt::nalgebra::SVector<f64, #nq>) -> #rt::nalgebra::SMatrix<f64, #nu, #nu> {
+            #body
+            #out
+        }
+    };
+
+    // forcing
+    let mut code = Code::new(g, model, &eq.forcing);
+    let body = code.statements(&all, &bind_state);
+    let out = svector(&code, &eq.forcing);
+    let forcing_fn = quote! {
+        fn forcing(&self, q: &#rt::nalgebra::SVector<f64, #nq>, u: &#rt::nalgebra::SVector<f64, #nu>, loads: &#rt::Loads<#nb>) -> #rt::nalgebra::SVector<f64, #nu> {
+            #body
+            #out
+        }
+    };
+
+    // kinematics
+    let kin_roots = kinematics_roots(eq);
+    let kin_array = |code: &Code| {
+        let items: Vec<TokenStream> = eq
+            .kinematics
+            .iter()
+            .map(|k| {
+                let p = vector3(code, &k.position);
+                let d = matrix3(code, &k.dcm);
+                let w = vector3(code, &k.angular_velocity);
+                let v = vector3(code, &k.velocity);
+                quote!(#rt::BodyKinematics { position: #p, dcm: #d, angular_velocity: #w, velocity: #v })
+            })
+            .collect();
+        quote!([#(#items),*])
+    };
+    let mut code = Code::new(g, model, &kin_roots);
+    let body = code.statements(&all, &bind_state);
+    let out = kin_array(&code);
+    let kin_fn = quote! {
+        fn kinematics(&self, q: &#rt::nalgebra::SVector<f64, #nq>, u: &#rt::nalgebra::SVector<f64, #nu>) -> [#rt::BodyKinematics; #nb] {
+            #body
+            #out
+        }
+    };
+
+    // derivatives: everything before the loads, then the loads, then the rest.
+    let mut roots = eq.qdot.clone();
+    roots.extend(&eq.udot);
+    roots.extend(&kin_roots);
+    let depends = input_dependence(g);
+    let mut code = Code::new(g, model, &roots);
+    let before = code.statements(&|id| !depends[id.index()], &bind_state);
+    let kin = kin_array(&code);
+    let bind_loads = |s: Symbol| -> TokenStream {
+        let i = s.index as usize;
+        let (b, c) = (i / 6, i % 6);
+        if c < 3 {
+            quote!(__loads.force[#b][#c])
+        } else {
+            let c = c - 3;
+            quote!(__loads.torque[#b][#c])
+        }
+    };
+    let after = code.statements(&|id| depends[id.index()], &bind_loads);
+    let qd = svector(&code, &eq.qdot);
+    let ud = svector(&code, &eq.udot);
+    let deriv_fn = quote! {
+        fn derivatives<F>(&self, q: &#rt::nalgebra::SVector<f64, #nq>, u: &#rt::nalgebra::SVector<f64, #nu>, loads: F)
+            -> (#rt::nalgebra::SVector<f64, #nq>, #rt::nalgebra::SVector<f64, #nu>)
+        where
+            F: ::core::ops::FnOnce(&[#rt::BodyKinematics; #nb]) -> #rt::Loads<#nb>,
+        {
+            #before
+            let __kinematics: [#rt::BodyKinematics; #nb] = #kin;
+            let __loads: #rt::Loads<#nb> = loads(&__kinematics);
+            #after
+            (#qd, #ud)
+        }
+    };
+
+    // mass properties
+    let mut mp_roots: Vec<Id> = eq.masses.clone();
+    for m in &eq.inertias {
+        mp_roots.extend(m.iter().flatten());
+    }
+    let mut code = Code::new(g, model, &mp_roots);
+    let body = code.statements(&all, &bind_state);
+    let mp: Vec<TokenStream> = eq
+        .masses
+        .iter()
+        .zip(&eq.inertias)
+        .map(|(&m, i)| {
+            let m = code.operand(m);
+            let i = matrix3(&code, i);
+            quote!(#rt::MassProperties { mass: #m, inertia: #i })
+        })
+        .collect();
+    let mp_fn = quote! {
+        fn mass_properties(&self) -> [#rt::MassProperties; #nb] {
+            #body
+            [#(#mp),*]
+        }
+    };
+
+    let [oq, oa, ow, ok, od] = [
+        ops.qdot,
+        ops.mass_matrix,
+        ops.forcing,
+        ops.kinematics,
+        ops.derivatives,
+    ]
+    .map(op_count_tokens);
+    let tokens = quote! {
+        #[allow(clippy::all, unused_variables, non_snake_case, unused_parens)]
+        impl #rt::KaneModel<#nq, #nu, #nb> for #ident {
+            const NAME: &'static str = #name;
+            const Q_NAMES: [&'static str; #nq] = [#(#q_names),*];
+            const U_NAMES: [&'static str; #nu] = [#(#u_names),*];
+            const BODY_NAMES: [&'static str; #nb] = [#(#body_names),*];
+            const PARAMETERS: &'static [&'static str] = &[#(#params),*];
+            const RATE_PARAMETER: ::core::option::Option<&'static str> = #rate;
+            const EQUATIONS: &'static str = #text;
+            const OPERATIONS: #rt::Operations = #rt::Operations {
+                qdot: #oq, mass_matrix: #oa, forcing: #ow, kinematics: #ok, derivatives: #od,
+            };
+
+            fn parameter(&self, name: &str) -> ::core::option::Option<f64> {
+                match name {
+                    #(#params => ::core::option::Option::Some(self.#fields),)*
+                    _ => ::core::option::Option::None,
+                }
+            }
+
+            fn set_parameter(&mut self, name: &str, value: f64) -> bool {
+                match name {
+                    #(#params => { self.#fields = value; true })*
+                    _ => false,
+                }
+            }
+
+            #mp_fn
+            #kin_fn
+            #qdot_fn
+            #mass_fn
+            #forcing_fn
+            #deriv_fn
+        }
+    };
+    Generated {
+        tokens,
+        operations: ops,
+    }
+}
+
+/// For each node, whether it depends on a load input.
+fn input_dependence(g: &Graph) -> Vec<bool> {
+    let mut dep = vec![false; g.len()];
+    for i in 0..g.len() {
+        let id = Id::from_index(i);
+        dep[i] = match g.node(id) {
+            Node::Sym(s) => s.kind == SymbolKind::Input,
+            _ => g.children(id).iter().any(|c| dep[c.index()]),
+        };
+    }
+    dep
+}

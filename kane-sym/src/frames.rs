@@ -1,0 +1,421 @@
+//! Vectors and dyadics in named frames.
+//!
+//! A vector is three component expressions in one frame. Frames form a tree; each frame stores
+//! its orientation relative to its parent as a [`Rotation`] `C_parent_child`, meaning
+//! `[v]_parent = C_parent_child [v]_child` (MODEL.md §2-3). Simple rotations about a body axis
+//! are applied with four multiplications, not a full 3x3 product.
+
+use crate::expr::{Graph, Id};
+
+/// Three components, in the frame the caller keeps track of.
+pub type Vec3 = [Id; 3];
+/// A 3x3 matrix, row-major: `m[row][column]`.
+pub type Mat3 = [[Id; 3]; 3];
+
+/// Component-wise vector algebra on the graph.
+impl Graph {
+    pub fn vec_zero(&mut self) -> Vec3 {
+        let z = self.zero();
+        [z, z, z]
+    }
+
+    /// The unit vector along `axis` (0-based).
+    pub fn unit(&mut self, axis: usize) -> Vec3 {
+        let mut v = self.vec_zero();
+        v[axis] = self.one();
+        v
+    }
+
+    pub fn vadd(&mut self, a: Vec3, b: Vec3) -> Vec3 {
+        [
+            self.add(a[0], b[0]),
+            self.add(a[1], b[1]),
+            self.add(a[2], b[2]),
+        ]
+    }
+
+    pub fn vsub(&mut self, a: Vec3, b: Vec3) -> Vec3 {
+        [
+            self.sub(a[0], b[0]),
+            self.sub(a[1], b[1]),
+            self.sub(a[2], b[2]),
+        ]
+    }
+
+    /// `s * a` for a scalar expression `s`.
+    pub fn vscale(&mut self, s: Id, a: Vec3) -> Vec3 {
+        [self.mul(s, a[0]), self.mul(s, a[1]), self.mul(s, a[2])]
+    }
+
+    pub fn dot(&mut self, a: Vec3, b: Vec3) -> Id {
+        let p = [
+            self.mul(a[0], b[0]),
+            self.mul(a[1], b[1]),
+            self.mul(a[2], b[2]),
+        ];
+        self.sum(&p)
+    }
+
+    pub fn cross(&mut self, a: Vec3, b: Vec3) -> Vec3 {
+        let c = |g: &mut Graph, i: usize, j: usize| {
+            let x = g.mul(a[i], b[j]);
+            let y = g.mul(a[j], b[i]);
+            g.sub(x, y)
+        };
+        [c(self, 1, 2), c(self, 2, 0), c(self, 0, 1)]
+    }
+
+    /// `m v`.
+    pub fn mat_vec(&mut self, m: &Mat3, v: Vec3) -> Vec3 {
+        [self.dot(m[0], v), self.dot(m[1], v), self.dot(m[2], v)]
+    }
+
+    /// `m^T v`.
+    pub fn mat_t_vec(&mut self, m: &Mat3, v: Vec3) -> Vec3 {
+        let t = transpose(m);
+        self.mat_vec(&t, v)
+    }
+}
+
+pub fn transpose(m: &Mat3) -> Mat3 {
+    [
+        [m[0][0], m[1][0], m[2][0]],
+        [m[0][1], m[1][1], m[2][1]],
+        [m[0][2], m[1][2], m[2][2]],
+    ]
+}
+
+/// Orientation of a frame relative to its parent, `C_parent_child`.
+#[derive(Clone, Debug)]
+pub enum Rotation {
+    Identity,
+    /// A simple rotation by an angle about axis `axis` (0-based) shared by both frames,
+    /// given by the angle's cosine and sine: `C = R_axis(angle)` of MODEL.md §3.
+    Axis {
+        axis: usize,
+        cos: Id,
+        sin: Id,
+    },
+    /// A general direction-cosine matrix.
+    Matrix(Mat3),
+}
+
+impl Rotation {
+    /// A simple rotation by `angle` about `axis` (0-based).
+    pub fn about_axis(g: &mut Graph, axis: usize, angle: Id) -> Rotation {
+        Rotation::Axis {
+            axis,
+            cos: g.cos(angle),
+            sin: g.sin(angle),
+        }
+    }
+
+    /// The direction cosines `C_ab` of MODEL.md §3 from Euler parameters `(e1, e2, e3, e4)`,
+    /// `e4` the scalar part, used as given (not normalised).
+    pub fn euler_parameters(g: &mut Graph, e: [Id; 4]) -> Rotation {
+        let [e1, e2, e3, e4] = e;
+        let one = g.one();
+        let two = crate::expr::Rational::integer(2);
+        let sq = |g: &mut Graph, a: Id, b: Id| {
+            let a2 = g.square(a);
+            let b2 = g.square(b);
+            let s = g.add(a2, b2);
+            let s2 = g.scale(s, two.neg());
+            g.add(one, s2)
+        };
+        let d11 = sq(g, e2, e3);
+        let d22 = sq(g, e3, e1);
+        let d33 = sq(g, e1, e2);
+        // 2 (a b + sign c d)
+        let pair = |g: &mut Graph, a: Id, b: Id, c: Id, d: Id, sign: i128| {
+            let x = g.mul(a, b);
+            let y = g.mul(c, d);
+            g.linear_combination(&[(x, two), (y, two.mul(crate::expr::Rational::integer(sign)))])
+        };
+        let d12 = pair(g, e1, e2, e3, e4, -1);
+        let d13 = pair(g, e3, e1, e2, e4, 1);
+        let d21 = pair(g, e1, e2, e3, e4, 1);
+        let d23 = pair(g, e2, e3, e1, e4, -1);
+        let d31 = pair(g, e3, e1, e2, e4, -1);
+        let d32 = pair(g, e2, e3, e1, e4, 1);
+        Rotation::Matrix([[d11, d12, d13], [d21, d22, d23], [d31, d32, d33]])
+    }
+
+    /// `[v]_parent = C [v]_child`.
+    pub fn to_parent(&self, g: &mut Graph, v: Vec3) -> Vec3 {
+        match self {
+            Rotation::Identity => v,
+            Rotation::Axis { axis, cos, sin } => rotate_about(g, *axis, *cos, *sin, v, false),
+            Rotation::Matrix(m) => g.mat_vec(m, v),
+        }
+    }
+
+    /// `[v]_child = C^T [v]_parent`.
+    pub fn to_child(&self, g: &mut Graph, v: Vec3) -> Vec3 {
+        match self {
+            Rotation::Identity => v,
+            Rotation::Axis { axis, cos, sin } => rotate_about(g, *axis, *cos, *sin, v, true),
+            Rotation::Matrix(m) => g.mat_t_vec(m, v),
+        }
+    }
+
+    /// The matrix `C_parent_child`.
+    pub fn matrix(&self, g: &mut Graph) -> Mat3 {
+        let mut cols = [g.vec_zero(); 3];
+        for (k, col) in cols.iter_mut().enumerate() {
+            let e = g.unit(k);
+            *col = self.to_parent(g, e);
+        }
+        transpose(&cols)
+    }
+}
+
+/// `R_axis(angle) v` (or its transpose), with `R1, R2, R3` as in MODEL.md §3.
+fn rotate_about(g: &mut Graph, axis: usize, c: Id, s: Id, v: Vec3, transpose: bool) -> Vec3 {
+    // Indices of the plane of rotation, in right-handed order: (i, j) with k = axis.
+    let (i, j) = ((axis + 1) % 3, (axis + 2) % 3);
+    let s = if transpose { g.neg(s) } else { s };
+    let mut out = v;
+    let ci = g.mul(c, v[i]);
+    let sj = g.mul(s, v[j]);
+    out[i] = g.sub(ci, sj);
+    let si = g.mul(s, v[i]);
+    let cj = g.mul(c, v[j]);
+    out[j] = g.add(si, cj);
+    out
+}
+
+/// Index of a frame in a [`FrameTree`].
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub struct FrameId(usize);
+
+struct Frame {
+    name: String,
+    parent: Option<FrameId>,
+    rotation: Rotation,
+}
+
+/// A vector: components in a named frame.
+#[derive(Clone, Copy, Debug)]
+pub struct Vector {
+    pub frame: FrameId,
+    pub c: Vec3,
+}
+
+/// A tree of frames related by rotations.
+#[derive(Default)]
+pub struct FrameTree {
+    frames: Vec<Frame>,
+}
+
+impl FrameTree {
+    pub fn new() -> FrameTree {
+        FrameTree::default()
+    }
+
+    pub fn add_root(&mut self, name: &str) -> FrameId {
+        self.push(name, None, Rotation::Identity)
+    }
+
+    /// A frame oriented relative to `parent` by `rotation` (`C_parent_new`).
+    pub fn add(&mut self, name: &str, parent: FrameId, rotation: Rotation) -> FrameId {
+        self.push(name, Some(parent), rotation)
+    }
+
+    fn push(&mut self, name: &str, parent: Option<FrameId>, rotation: Rotation) -> FrameId {
+        self.frames.push(Frame {
+            name: name.to_string(),
+            parent,
+            rotation,
+        });
+        FrameId(self.frames.len() - 1)
+    }
+
+    pub fn name(&self, f: FrameId) -> &str {
+        &self.frames[f.0].name
+    }
+
+    fn ancestors(&self, mut f: FrameId) -> Vec<FrameId> {
+        let mut out = vec![f];
+        while let Some(p) = self.frames[f.0].parent {
+            out.push(p);
+            f = p;
+        }
+        out
+    }
+
+    /// The same vector with components in frame `to`.
+    pub fn express(&self, g: &mut Graph, v: Vector, to: FrameId) -> Vector {
+        if v.frame == to {
+            return v;
+        }
+        let up = self.ancestors(v.frame);
+        let down = self.ancestors(to);
+        let common = *up
+            .iter()
+            .find(|f| down.contains(f))
+            .expect("frames of one tree share the root");
+        let mut c = v.c;
+        for f in up.iter().take_while(|&&f| f != common) {
+            c = self.frames[f.0].rotation.to_parent(g, c);
+        }
+        for f in down
+            .iter()
+            .take_while(|&&f| f != common)
+            .collect::<Vec<_>>()
+            .into_iter()
+            .rev()
+        {
+            c = self.frames[f.0].rotation.to_child(g, c);
+        }
+        Vector { frame: to, c }
+    }
+
+    /// `a + b`, in `a`'s frame.
+    pub fn add_vectors(&self, g: &mut Graph, a: Vector, b: Vector) -> Vector {
+        let b = self.express(g, b, a.frame);
+        Vector {
+            frame: a.frame,
+            c: g.vadd(a.c, b.c),
+        }
+    }
+
+    /// `a x b`, in `a`'s frame.
+    pub fn cross_vectors(&self, g: &mut Graph, a: Vector, b: Vector) -> Vector {
+        let b = self.express(g, b, a.frame);
+        Vector {
+            frame: a.frame,
+            c: g.cross(a.c, b.c),
+        }
+    }
+
+    /// `a . b`.
+    pub fn dot_vectors(&self, g: &mut Graph, a: Vector, b: Vector) -> Id {
+        let b = self.express(g, b, a.frame);
+        g.dot(a.c, b.c)
+    }
+
+    /// The direction cosines `C_to_from`: columns are the unit vectors of `from` in `to`.
+    pub fn dcm(&self, g: &mut Graph, to: FrameId, from: FrameId) -> Mat3 {
+        let mut cols = [g.vec_zero(); 3];
+        for (k, col) in cols.iter_mut().enumerate() {
+            let e = Vector {
+                frame: from,
+                c: g.unit(k),
+            };
+            *col = self.express(g, e, to).c;
+        }
+        transpose(&cols)
+    }
+}
+
+/// A dyadic (e.g. an inertia dyadic) as a matrix of components in one frame.
+#[derive(Clone, Copy, Debug)]
+pub struct Dyadic {
+    pub frame: FrameId,
+    pub m: Mat3,
+}
+
+impl Dyadic {
+    /// `D . v`, in the dyadic's frame.
+    pub fn dot(&self, g: &mut Graph, frames: &FrameTree, v: Vector) -> Vector {
+        let v = frames.express(g, v, self.frame);
+        Vector {
+            frame: self.frame,
+            c: g.mat_vec(&self.m, v.c),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::expr::{Evaluator, Symbol, SymbolKind};
+
+    fn coord(g: &mut Graph, i: usize) -> Id {
+        g.symbol(Symbol::new(SymbolKind::Coordinate, i), &format!("q{i}"))
+    }
+
+    fn eval_mat(g: &Graph, m: &Mat3, values: &[f64]) -> [[f64; 3]; 3] {
+        let mut ev = Evaluator::new(g, |s: Symbol| values[s.index as usize]);
+        let mut out = [[0.0; 3]; 3];
+        for r in 0..3 {
+            for c in 0..3 {
+                out[r][c] = ev.eval(m[r][c]);
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn axis_rotations_match_model_md() {
+        // R3(x) = [[c,-s,0],[s,c,0],[0,0,1]] etc. (MODEL.md §3)
+        let mut g = Graph::new();
+        let q = coord(&mut g, 0);
+        let x = 0.3f64;
+        let (c, s) = (x.cos(), x.sin());
+        let want = [
+            [[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]],
+            [[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]],
+            [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]],
+        ];
+        for (axis, w) in want.iter().enumerate() {
+            let m = Rotation::about_axis(&mut g, axis, q).matrix(&mut g);
+            let got = eval_mat(&g, &m, &[x]);
+            for r in 0..3 {
+                for k in 0..3 {
+                    assert!((got[r][k] - w[r][k]).abs() < 1e-15, "axis {axis}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn euler_parameters_give_a_rotation_about_a3() {
+        // eps = (0, 0, sin(x/2), cos(x/2)) is a rotation by x about a3: C_ab = R3(x).
+        let mut g = Graph::new();
+        let e: Vec<Id> = (0..4).map(|i| coord(&mut g, i)).collect();
+        let m = Rotation::euler_parameters(&mut g, [e[0], e[1], e[2], e[3]]).matrix(&mut g);
+        let x = 0.7f64;
+        let got = eval_mat(&g, &m, &[0.0, 0.0, (x / 2.0).sin(), (x / 2.0).cos()]);
+        let want = [
+            [x.cos(), -x.sin(), 0.0],
+            [x.sin(), x.cos(), 0.0],
+            [0.0, 0.0, 1.0],
+        ];
+        for r in 0..3 {
+            for k in 0..3 {
+                assert!((got[r][k] - want[r][k]).abs() < 1e-15);
+            }
+        }
+    }
+
+    #[test]
+    fn express_round_trips_through_the_tree() {
+        let mut g = Graph::new();
+        let mut t = FrameTree::new();
+        let a = t.add_root("a");
+        let e: Vec<Id> = (0..4).map(|i| coord(&mut g, i)).collect();
+        let rb = Rotation::euler_parameters(&mut g, [e[0], e[1], e[2], e[3]]);
+        let b = t.add("b", a, rb);
+        let beta = coord(&mut g, 4);
+        let rr = Rotation::about_axis(&mut g, 2, beta);
+        let r = t.add("r", b, rr);
+        let k = Rotation::about_axis(&mut g, 0, beta);
+        let s = t.add("s", b, k);
+        let v = Vector {
+            frame: r,
+            c: [e[0], beta, e[2]],
+        };
+        let there = t.express(&mut g, v, s);
+        let back = t.express(&mut g, there, r);
+        let n = 0.5f64.sqrt();
+        let vals = [0.1, -0.2, 0.3, (1.0f64 - 0.14).sqrt() * n / n, 0.9];
+        let mut ev = Evaluator::new(&g, |sym: Symbol| vals[sym.index as usize]);
+        for k in 0..3 {
+            let (x, y) = (ev.eval(v.c[k]), ev.eval(back.c[k]));
+            assert!((x - y).abs() < 1e-14, "{x} vs {y}");
+        }
+        assert_eq!(t.name(there.frame), "s");
+    }
+}

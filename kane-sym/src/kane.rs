@@ -1,0 +1,570 @@
+//! Stage 4 of the macro: Kane's equations of a checked [`Model`], built on the expression graph.
+//!
+//! The structure follows `KANE-NOTES.md`:
+//! - every body's vectors are kept in the body's own frame; frame changes are explicit rotations;
+//! - angular velocity, velocity and the acceleration remainders (accelerations with every u'
+//!   set to zero) are built body by body out from the root:
+//!   `a_child = a_J + alpha x j + omega x (omega x j)`, `a_J = a_parent + alpha_p x s +
+//!   omega_p x (omega_p x s)` (+ joint terms);
+//! - partial velocities are the exact coefficients of the speeds in those velocities;
+//! - `A_kl = sum_i m_i v_ik . v_il + w_ik . I_i . w_il` and
+//!   `w_k = sum_i v_ik . (F_i - m_i a_i) + w_ik . (M_i - I_i . alpha_i - omega_i x I_i . omega_i)`.
+//!
+//! Velocities and accelerations of centers of mass are relative to the reference point O in the
+//! variational (Encke) sense of MODEL.md §4: `v_i = d^n/dt r^{i*/O}` and `a_i = a^{i*} - a^O`,
+//! so the load input `F_i` is the force on body i minus `m_i a^O`.
+
+use crate::expr::{Graph, Id, Rational, Symbol, SymbolKind};
+use crate::frames::{FrameId, FrameTree, Mat3, Rotation, Vec3, Vector};
+use crate::model::{Inertia, JointKind, Model, Reference, Root, ValueRef};
+use crate::solve::ldlt_solve;
+
+/// What the generated code reports about each body (MODEL.md §4).
+#[derive(Clone, Copy, Debug)]
+pub struct BodyKinematics {
+    /// r^{i*/O}, a-frame components (m).
+    pub position: Vec3,
+    /// C_ai, `[v]_a = C_ai [v]_i`.
+    pub dcm: Mat3,
+    /// omega^{n i}, i-frame components (rad/s).
+    pub angular_velocity: Vec3,
+    /// d^n/dt r^{i*/O}, i-frame components (m/s).
+    pub velocity: Vec3,
+}
+
+/// Kane's equations of one model, as graph ids.
+pub struct Equations {
+    pub graph: Graph,
+    /// Kinematic differential equations q' = f(q, u).
+    pub qdot: Vec<Id>,
+    /// Kane's generalized mass matrix A(q), symmetric, row-major.
+    pub mass_matrix: Vec<Vec<Id>>,
+    /// w(q, u, loads).
+    pub forcing: Vec<Id>,
+    /// u' = A^-1 w by an LDL^T factorisation unrolled for A's zero pattern.
+    pub udot: Vec<Id>,
+    pub kinematics: Vec<BodyKinematics>,
+    /// Mass (kg) and inertia matrix about the center of mass (kg m^2, body frame) per body.
+    pub masses: Vec<Id>,
+    pub inertias: Vec<Mat3>,
+    /// Partial velocities `v_ik` and partial angular velocities `w_ik`, body frame, per body
+    /// and speed.
+    pub partial_velocities: Vec<Vec<Vec3>>,
+    pub partial_angular_velocities: Vec<Vec<Vec3>>,
+}
+
+/// Symbols for the load inputs of body `b`: force components 0..3, torque components 3..6.
+pub fn load_symbol(body: usize, component: usize) -> Symbol {
+    Symbol::new(SymbolKind::Input, 6 * body + component)
+}
+
+/// Per-body state while walking the tree; all components in the body's own frame except
+/// `position`, which is r^{i*/root*} in the root body's frame.
+#[derive(Clone, Copy)]
+struct State {
+    frame: FrameId,
+    omega: Vec3,
+    alpha: Vec3,
+    velocity: Vec3,
+    accel: Vec3,
+    position: Vec3,
+}
+
+struct Builder<'m> {
+    model: &'m Model,
+    g: Graph,
+    frames: FrameTree,
+    q: Vec<Id>,
+    u: Vec<Id>,
+}
+
+impl Builder<'_> {
+    fn value(&mut self, v: ValueRef) -> Id {
+        match v {
+            ValueRef::Number(r) => self.g.num(r),
+            ValueRef::Param(i) => {
+                let name = self.model.params[i].to_string();
+                self.g.symbol(Symbol::new(SymbolKind::Param, i), &name)
+            }
+        }
+    }
+
+    fn values<const N: usize>(&mut self, v: [ValueRef; N]) -> [Id; N] {
+        v.map(|x| self.value(x))
+    }
+
+    fn inertia(&mut self, inertia: Inertia) -> Mat3 {
+        match inertia {
+            Inertia::Diag(d) => {
+                let [a, b, c] = self.values(d);
+                let z = self.g.zero();
+                [[a, z, z], [z, b, z], [z, z, c]]
+            }
+            Inertia::Full(f) => {
+                let [i11, i22, i33, i12, i23, i13] = self.values(f);
+                [[i11, i12, i13], [i12, i22, i23], [i13, i23, i33]]
+            }
+        }
+    }
+
+    fn cross(&mut self, a: Vec3, b: Vec3) -> Vec3 {
+        self.g.cross(a, b)
+    }
+
+    fn add(&mut self, a: Vec3, b: Vec3) -> Vec3 {
+        self.g.vadd(a, b)
+    }
+
+    /// `omega x (omega x r)`.
+    fn centripetal(&mut self, omega: Vec3, r: Vec3) -> Vec3 {
+        let w_r = self.cross(omega, r);
+        self.cross(omega, w_r)
+    }
+
+    fn to_child(&mut self, frame: FrameId, parent: FrameId, v: Vec3) -> Vec3 {
+        self.frames
+            .express(
+                &mut self.g,
+                Vector {
+                    frame: parent,
+                    c: v,
+                },
+                frame,
+            )
+            .c
+    }
+
+    fn root_state(&mut self, a: FrameId, omega_na: Vec3) -> State {
+        let m = self.model;
+        let name = m.bodies[m.root_body].name.clone();
+        match m.root {
+            Root::Floating {
+                orientation,
+                angular,
+                linear,
+                ..
+            } => {
+                let e = orientation.map(|i| self.q[i]);
+                let rotation = Rotation::euler_parameters(&mut self.g, e);
+                let frame = self.frames.add(&name, a, rotation);
+                let w = angular.map(|i| self.u[i]);
+                let v = linear.map(|i| self.u[i]);
+                // omega^{n b} = Omega a_k + omega^{a b}; since a_k is fixed in a, its b-frame
+                // components change at -omega^{a b} x a_k, so the remainder of alpha^{n b} is
+                // Omega a_k x omega^{a b}.
+                let omega_b = self.to_child(frame, a, omega_na);
+                let omega = self.add(w, omega_b);
+                let alpha = self.cross(omega_b, w);
+                // d^n/dt v = (u5', u6', u7') + omega^{n b} x v.
+                let accel = self.cross(omega, v);
+                let position = self.g.vec_zero();
+                State {
+                    frame,
+                    omega,
+                    alpha,
+                    velocity: v,
+                    accel,
+                    position,
+                }
+            }
+            Root::Fixed => {
+                let frame = self.frames.add(&name, a, Rotation::Identity);
+                let zero = self.g.vec_zero();
+                State {
+                    frame,
+                    omega: omega_na,
+                    alpha: zero,
+                    velocity: zero,
+                    accel: zero,
+                    position: zero,
+                }
+            }
+        }
+    }
+
+    fn child_state(&mut self, joint: usize, parent: State, root_frame: FrameId) -> State {
+        let m = self.model;
+        let j = &m.joints[joint];
+        let name = m.bodies[j.child].name.clone();
+        let s = self.values(j.at);
+        let to_child = self.values(j.to_child);
+        let (rotation, axis, rate, displacement) = match j.kind {
+            JointKind::Revolute {
+                axis,
+                coordinate,
+                speed,
+            } => (
+                Rotation::about_axis(&mut self.g, axis, self.q[coordinate]),
+                Some(axis),
+                Some(self.u[speed]),
+                None,
+            ),
+            JointKind::Prismatic {
+                axis,
+                coordinate,
+                speed,
+            } => (
+                Rotation::Identity,
+                Some(axis),
+                Some(self.u[speed]),
+                Some(self.q[coordinate]),
+            ),
+            JointKind::Weld => (Rotation::Identity, None, None, None),
+        };
+        let frame = self.frames.add(&name, parent.frame, rotation);
+        // Joint axis times joint speed; same components in parent and child frames.
+        let axis_rate = match (axis, rate) {
+            (Some(k), Some(u)) => {
+                let e = self.g.unit(k);
+                self.g.vscale(u, e)
+            }
+            _ => self.g.vec_zero(),
+        };
+        let revolute = matches!(j.kind, JointKind::Revolute { .. });
+        let prismatic = matches!(j.kind, JointKind::Prismatic { .. });
+
+        // Joint point relative to the parent's center of mass, parent frame.
+        let r_j = match (axis, displacement) {
+            (Some(k), Some(d)) => {
+                let e = self.g.unit(k);
+                let de = self.g.vscale(d, e);
+                self.add(s, de)
+            }
+            _ => s,
+        };
+
+        // Angular velocity and angular acceleration remainder, child frame.
+        let omega_p = self.to_child(frame, parent.frame, parent.omega);
+        let alpha_p = self.to_child(frame, parent.frame, parent.alpha);
+        let (omega, alpha) = if revolute {
+            let omega = self.add(omega_p, axis_rate);
+            let gyro = self.cross(omega_p, axis_rate);
+            (omega, self.add(alpha_p, gyro))
+        } else {
+            (omega_p, alpha_p)
+        };
+
+        // Joint point velocity and acceleration remainder, parent frame.
+        let w_r = self.cross(parent.omega, r_j);
+        let mut v_j = self.add(parent.velocity, w_r);
+        let a_r = self.cross(parent.alpha, r_j);
+        let cent = self.centripetal(parent.omega, r_j);
+        let mut a_j = self.add(parent.accel, a_r);
+        a_j = self.add(a_j, cent);
+        if prismatic {
+            v_j = self.add(v_j, axis_rate);
+            let coriolis = self.cross(parent.omega, axis_rate);
+            let two = self.g.int(2);
+            let coriolis = self.g.vscale(two, coriolis);
+            a_j = self.add(a_j, coriolis);
+        }
+
+        // Child center of mass, child frame.
+        let v_j_c = self.to_child(frame, parent.frame, v_j);
+        let w_j = self.cross(omega, to_child);
+        let velocity = self.add(v_j_c, w_j);
+        let a_j_c = self.to_child(frame, parent.frame, a_j);
+        let al_j = self.cross(alpha, to_child);
+        let cent = self.centripetal(omega, to_child);
+        let accel = self.add(a_j_c, al_j);
+        let accel = self.add(accel, cent);
+
+        // Position relative to the root's center of mass, root frame.
+        let r_j_root = self
+            .frames
+            .express(
+                &mut self.g,
+                Vector {
+                    frame: parent.frame,
+                    c: r_j,
+                },
+                root_frame,
+            )
+            .c;
+        let j_root = self
+            .frames
+            .express(&mut self.g, Vector { frame, c: to_child }, root_frame)
+            .c;
+        let position = self.add(parent.position, r_j_root);
+        let position = self.add(position, j_root);
+        State {
+            frame,
+            omega,
+            alpha,
+            velocity,
+            accel,
+            position,
+        }
+    }
+}
+
+/// An internal inconsistency (never a user error: analysis guarantees a valid tree).
+#[derive(Debug)]
+pub struct DerivationError(pub String);
+
+/// Derives Kane's equations for a checked model.
+pub fn derive(model: &Model) -> Result<Equations, DerivationError> {
+    let mut g = Graph::new();
+    let q: Vec<Id> = model
+        .q_names
+        .iter()
+        .enumerate()
+        .map(|(i, n)| g.symbol(Symbol::new(SymbolKind::Coordinate, i), n))
+        .collect();
+    let u: Vec<Id> = model
+        .u_names
+        .iter()
+        .enumerate()
+        .map(|(i, n)| g.symbol(Symbol::new(SymbolKind::Speed, i), n))
+        .collect();
+    let mut b = Builder {
+        model,
+        g,
+        frames: FrameTree::new(),
+        q,
+        u,
+    };
+    let a = b.frames.add_root("a");
+    // omega^{n a}, a-frame components.
+    let omega_na = match model.reference {
+        Reference::Inertial => b.g.vec_zero(),
+        Reference::Rotating { axis, rate } => {
+            let rate = b.value(rate);
+            let e = b.g.unit(axis);
+            b.g.vscale(rate, e)
+        }
+    };
+
+    // Kinematics, body by body out from the root.
+    let nb = model.bodies.len();
+    let mut states: Vec<Option<State>> = vec![None; nb];
+    let root = b.root_state(a, omega_na);
+    let root_frame = root.frame;
+    states[model.root_body] = Some(root);
+    for &body in &model.order[1..] {
+        let joint = model.parent_joint[body]
+            .ok_or_else(|| DerivationError(format!("body {body} has no parent")))?;
+        let parent = states[model.joints[joint].parent]
+            .ok_or_else(|| DerivationError("tree order puts a child before its parent".into()))?;
+        states[body] = Some(b.child_state(joint, parent, root_frame));
+    }
+    let states: Vec<State> = states
+        .into_iter()
+        .map(|s| s.expect("every body reached"))
+        .collect();
+
+    let masses: Vec<Id> = model.bodies.iter().map(|body| b.value(body.mass)).collect();
+    let inertias: Vec<Mat3> = model
+        .bodies
+        .iter()
+        .map(|body| b.inertia(body.inertia))
+        .collect();
+    let speeds: Vec<Symbol> = (0..model.u_names.len())
+        .map(|i| Symbol::new(SymbolKind::Speed, i))
+        .collect();
+    let nu = speeds.len();
+
+    // Partial velocities: exact coefficients of the speeds.
+    let mut pv = Vec::with_capacity(nb);
+    let mut pw = Vec::with_capacity(nb);
+    for s in &states {
+        let mut v_k = vec![b.g.vec_zero(); nu];
+        let mut w_k = vec![b.g.vec_zero(); nu];
+        for c in 0..3 {
+            let (vc, _) = b.g.linear_in(s.velocity[c], &speeds).map_err(not_linear)?;
+            let (wc, _) = b.g.linear_in(s.omega[c], &speeds).map_err(not_linear)?;
+            for k in 0..nu {
+                v_k[k][c] = vc[k];
+                w_k[k][c] = wc[k];
+            }
+        }
+        pv.push(v_k);
+        pw.push(w_k);
+    }
+
+    // Generalized mass matrix.
+    let g = &mut b.g;
+    let mut mass_matrix = vec![vec![g.zero(); nu]; nu];
+    for k in 0..nu {
+        for l in k..nu {
+            let mut parts = Vec::new();
+            for i in 0..nb {
+                let vv = g.dot(pv[i][k], pv[i][l]);
+                parts.push(g.mul(masses[i], vv));
+                let iw = g.mat_vec(&inertias[i], pw[i][l]);
+                parts.push(g.dot(pw[i][k], iw));
+            }
+            let s = g.sum(&parts);
+            mass_matrix[k][l] = s;
+            mass_matrix[l][k] = s;
+        }
+    }
+
+    // Forcing: projected loads minus inertia remainders.
+    let mut force_minus_inertia = Vec::with_capacity(nb);
+    let mut torque_minus_inertia = Vec::with_capacity(nb);
+    for (i, s) in states.iter().enumerate() {
+        let f: Vec3 = std::array::from_fn(|c| {
+            let name = format!("F_{}_{}", model.bodies[i].name, c + 1);
+            g.symbol(load_symbol(i, c), &name)
+        });
+        let m: Vec3 = std::array::from_fn(|c| {
+            let name = format!("M_{}_{}", model.bodies[i].name, c + 1);
+            g.symbol(load_symbol(i, c + 3), &name)
+        });
+        let ma = g.vscale(masses[i], s.accel);
+        force_minus_inertia.push(g.vsub(f, ma));
+        let i_alpha = g.mat_vec(&inertias[i], s.alpha);
+        let i_omega = g.mat_vec(&inertias[i], s.omega);
+        let gyro = g.cross(s.omega, i_omega);
+        let t = g.vsub(m, i_alpha);
+        torque_minus_inertia.push(g.vsub(t, gyro));
+    }
+    let forcing: Vec<Id> = (0..nu)
+        .map(|k| {
+            let mut parts = Vec::new();
+            for i in 0..nb {
+                parts.push(g.dot(pv[i][k], force_minus_inertia[i]));
+                parts.push(g.dot(pw[i][k], torque_minus_inertia[i]));
+            }
+            g.sum(&parts)
+        })
+        .collect();
+
+    // Center of mass of the system relative to the root's, root frame.
+    let total_mass = g.sum(&masses);
+    let weighted: Vec<Vec3> = (0..nb)
+        .map(|i| g.vscale(masses[i], states[i].position))
+        .collect();
+    let mut com = g.vec_zero();
+    for w in weighted {
+        com = g.vadd(com, w);
+    }
+    let inv_mass = g.powi(total_mass, -1);
+    let com = g.vscale(inv_mass, com);
+
+    // Kinematic differential equations.
+    let mut qdot = vec![g.zero(); model.q_names.len()];
+    let mut position_a = None;
+    if let Root::Floating {
+        orientation,
+        angular,
+        position,
+        ..
+    } = model.root
+    {
+        let [e1, e2, e3, e4] = orientation.map(|i| b.q[i]);
+        let [w1, w2, w3] = angular.map(|i| b.u[i]);
+        let half = Rational::new(1, 2);
+        let mut kde = |terms: [(Id, Id, i128); 3]| {
+            let prods: Vec<(Id, Rational)> = terms
+                .iter()
+                .map(|&(w, e, s)| (g.mul(w, e), half.mul(Rational::integer(s))))
+                .collect();
+            g.linear_combination(&prods)
+        };
+        // MODEL.md §3 (paper eqs. 11-13).
+        qdot[orientation[0]] = kde([(w1, e4, 1), (w2, e3, -1), (w3, e2, 1)]);
+        qdot[orientation[1]] = kde([(w1, e3, 1), (w2, e4, 1), (w3, e1, -1)]);
+        qdot[orientation[2]] = kde([(w1, e2, -1), (w2, e1, 1), (w3, e4, 1)]);
+        qdot[orientation[3]] = kde([(w1, e1, -1), (w2, e2, -1), (w3, e3, -1)]);
+        // d^a/dt delta = C_ab v^{G*/O} - omega^{n a} x delta, v^{G*/O} = sum m_i v_i / m_t.
+        let mut v_g = g.vec_zero();
+        for (i, s) in states.iter().enumerate() {
+            let v = b
+                .frames
+                .express(
+                    g,
+                    Vector {
+                        frame: s.frame,
+                        c: s.velocity,
+                    },
+                    root_frame,
+                )
+                .c;
+            let mv = g.vscale(masses[i], v);
+            v_g = g.vadd(v_g, mv);
+        }
+        let v_g = g.vscale(inv_mass, v_g);
+        let v_g_a = b
+            .frames
+            .express(
+                g,
+                Vector {
+                    frame: root_frame,
+                    c: v_g,
+                },
+                a,
+            )
+            .c;
+        let delta = position.map(|i| b.q[i]);
+        let transport = g.cross(omega_na, delta);
+        let rate = g.vsub(v_g_a, transport);
+        for c in 0..3 {
+            qdot[position[c]] = rate[c];
+        }
+        position_a = Some(delta);
+    }
+    for j in &model.joints {
+        if let JointKind::Revolute {
+            coordinate, speed, ..
+        }
+        | JointKind::Prismatic {
+            coordinate, speed, ..
+        } = j.kind
+        {
+            qdot[coordinate] = b.u[speed];
+        }
+    }
+
+    // Per-body kinematics for the loads.
+    let mut kinematics = Vec::with_capacity(nb);
+    for s in &states {
+        let rel = match position_a {
+            // r^{i*/O} = delta + r^{i*/G*}
+            Some(_) => g.vsub(s.position, com),
+            // Fixed root: its center of mass is O.
+            None => s.position,
+        };
+        let rel_a = b
+            .frames
+            .express(
+                g,
+                Vector {
+                    frame: root_frame,
+                    c: rel,
+                },
+                a,
+            )
+            .c;
+        let position = match position_a {
+            Some(delta) => g.vadd(delta, rel_a),
+            None => rel_a,
+        };
+        let dcm = b.frames.dcm(g, a, s.frame);
+        kinematics.push(BodyKinematics {
+            position,
+            dcm,
+            angular_velocity: s.omega,
+            velocity: s.velocity,
+        });
+    }
+
+    let udot = ldlt_solve(g, &mass_matrix, &forcing);
+    Ok(Equations {
+        graph: b.g,
+        qdot,
+        mass_matrix,
+        forcing,
+        udot,
+        kinematics,
+        masses,
+        inertias,
+        partial_velocities: pv,
+        partial_angular_velocities: pw,
+    })
+}
+
+fn not_linear(e: crate::expr::NotLinear) -> DerivationError {
+    DerivationError(format!("a velocity is not linear in speed {:?}", e.speed))
+}

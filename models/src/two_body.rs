@@ -1,0 +1,47 @@
+//! The two-body spacecraft of MODEL.md §4 (7 degrees of freedom): bus B and rotor R joined by a
+//! revolute joint about b3 = r3 (paper Sections II-IV).
+
+use kane_runtime::kane_model;
+
+/// Bus B and rotor R flying relative to a reference point on a CR3BP reference orbit.
+///
+/// q = (e1, e2, e3, e4, beta, g1, g2, g3): Euler parameters of b relative to a, the joint angle
+/// (rad), and delta = r^{G*/O} (system center of mass relative to O) in a components (m).
+/// u = (u1, u2, u3, u4, u5, u6, u7): omega^{a b} in b (rad/s), beta' (rad/s), and
+/// d^n/dt r^{B*/O} in b (m/s).
+#[kane_model(
+    reference = rotating(axis = 3, rate = omega),
+    root = floating(B,
+        orientation = euler_parameters(e1, e2, e3, e4),
+        angular = [u1, u2, u3],
+        linear = [u5, u6, u7],
+        position = [g1, g2, g3]),
+    body(B, mass = m_b, inertia = diag(ib1, ib2, ib3)),
+    body(R, mass = m_r, inertia = diag(ir1, ir2, ir3)),
+    joint(revolute(B -> R, axis = 3, angle = beta, speed = u4,
+        at = [s1, s2, s3], to_child = [j1, j2, j3])),
+)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TwoBody {
+    /// Rotation rate Omega of the a-frame relative to inertial space (rad/s).
+    pub omega: f64,
+    /// Masses of B and R (kg).
+    pub m_b: f64,
+    pub m_r: f64,
+    /// Principal moments of inertia of B about B* along b1, b2, b3 (kg m^2).
+    pub ib1: f64,
+    pub ib2: f64,
+    pub ib3: f64,
+    /// Principal moments of inertia of R about R* along r1, r2, r3 (kg m^2).
+    pub ir1: f64,
+    pub ir2: f64,
+    pub ir3: f64,
+    /// r^{J/B*} in b components (m).
+    pub s1: f64,
+    pub s2: f64,
+    pub s3: f64,
+    /// r^{R*/J} in r components (m).
+    pub j1: f64,
+    pub j2: f64,
+    pub j3: f64,
+}

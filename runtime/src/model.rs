@@ -1,0 +1,134 @@
+//! The interface every `#[kane_model]` struct implements.
+//!
+//! Conventions (MODEL.md §2-4): `a` is the reference frame (rotating at the model's rate about
+//! its 3-axis for the paper's models), `O` the reference point on the reference trajectory.
+//! All quantities are SI (m, kg, s, rad). Loads are supplied at run time, so the environment
+//! (gravity, sail, ...) stays in the runtime and the generated code stays independent of it.
+
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
+
+/// Mass properties of one body.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MassProperties {
+    /// kg
+    pub mass: f64,
+    /// Inertia matrix about the body's center of mass, body-frame components (kg m^2).
+    pub inertia: Matrix3<f64>,
+}
+
+/// Kinematics of one body at one state, as the loads need them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BodyKinematics {
+    /// r^{i*/O}: the body's center of mass relative to the reference point, a-frame
+    /// components (m).
+    pub position: Vector3<f64>,
+    /// Direction cosines C_ai: `[v]_a = C_ai [v]_i`.
+    pub dcm: Matrix3<f64>,
+    /// omega^{n i}: angular velocity relative to inertial space, body-frame components (rad/s).
+    pub angular_velocity: Vector3<f64>,
+    /// d^n/dt r^{i*/O}: inertial-frame derivative of the position relative to O, body-frame
+    /// components (m/s).
+    pub velocity: Vector3<f64>,
+}
+
+/// Loads on every body, both applied at the body's center of mass, body-frame components.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Loads<const NB: usize> {
+    /// F_i - m_i a^O (N): the force on body i less its mass times the reference point's
+    /// inertial acceleration (the variational form of MODEL.md §4).
+    pub force: [Vector3<f64>; NB],
+    /// M_i (N m): the torque about the body's center of mass.
+    pub torque: [Vector3<f64>; NB],
+}
+
+impl<const NB: usize> Loads<NB> {
+    pub fn zero() -> Self {
+        Loads {
+            force: [Vector3::zeros(); NB],
+            torque: [Vector3::zeros(); NB],
+        }
+    }
+}
+
+impl<const NB: usize> Default for Loads<NB> {
+    fn default() -> Self {
+        Loads::zero()
+    }
+}
+
+/// Floating-point operations of one generated function.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct OpCount {
+    pub add: usize,
+    pub mul: usize,
+    pub div: usize,
+    /// sin, cos and sqrt calls.
+    pub func: usize,
+}
+
+impl OpCount {
+    pub const fn total(&self) -> usize {
+        self.add + self.mul + self.div + self.func
+    }
+}
+
+/// Operation counts of the generated functions (after common-subexpression elimination).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Operations {
+    pub qdot: OpCount,
+    pub mass_matrix: OpCount,
+    pub forcing: OpCount,
+    pub kinematics: OpCount,
+    /// q' and u' together, including the unrolled LDL^T solve.
+    pub derivatives: OpCount,
+}
+
+/// A multibody model whose Kane's equations `A(q) u' = w(q, u, loads)` were derived at compile
+/// time by `#[kane_model]`. `NQ` coordinates, `NU` speeds, `NB` bodies.
+pub trait KaneModel<const NQ: usize, const NU: usize, const NB: usize> {
+    /// The struct's name.
+    const NAME: &'static str;
+    /// Names of the generalized coordinates, in state order.
+    const Q_NAMES: [&'static str; NQ];
+    /// Names of the generalized speeds, in state order.
+    const U_NAMES: [&'static str; NU];
+    /// Names of the bodies, in load order.
+    const BODY_NAMES: [&'static str; NB];
+    /// Names of the parameter fields.
+    const PARAMETERS: &'static [&'static str];
+    /// The parameter that is the reference frame's rotation rate (rad/s), if it rotates.
+    const RATE_PARAMETER: Option<&'static str>;
+    /// The derived equations as straight-line text, with operation counts.
+    const EQUATIONS: &'static str;
+    const OPERATIONS: Operations;
+
+    /// The value of a parameter field by name.
+    fn parameter(&self, name: &str) -> Option<f64>;
+    /// Sets a parameter field by name; `false` if there is no such parameter.
+    fn set_parameter(&mut self, name: &str, value: f64) -> bool;
+    /// Mass and inertia of each body.
+    fn mass_properties(&self) -> [MassProperties; NB];
+    /// Per-body kinematics at a state.
+    fn kinematics(&self, q: &SVector<f64, NQ>, u: &SVector<f64, NU>) -> [BodyKinematics; NB];
+    /// Kinematic differential equations q' = f(q, u).
+    fn qdot(&self, q: &SVector<f64, NQ>, u: &SVector<f64, NU>) -> SVector<f64, NQ>;
+    /// Kane's generalized mass matrix A(q) (symmetric positive definite).
+    fn mass_matrix(&self, q: &SVector<f64, NQ>) -> SMatrix<f64, NU, NU>;
+    /// The forcing w(q, u, loads): generalized active forces plus the inertia remainders.
+    fn forcing(
+        &self,
+        q: &SVector<f64, NQ>,
+        u: &SVector<f64, NU>,
+        loads: &Loads<NB>,
+    ) -> SVector<f64, NU>;
+    /// q' and u' at a state. The loads are computed by `loads` from the body kinematics, so
+    /// kinematics, loads and dynamics share one straight-line evaluation.
+    fn derivatives<F>(
+        &self,
+        q: &SVector<f64, NQ>,
+        u: &SVector<f64, NU>,
+        loads: F,
+    ) -> (SVector<f64, NQ>, SVector<f64, NU>)
+    where
+        F: FnOnce(&[BodyKinematics; NB]) -> Loads<NB>;
+}
