@@ -1,0 +1,187 @@
+//! Kane's equations of revolute trees against Lagrange's equations formed independently by
+//! exact differentiation of the kinetic energy (kane_tests::lagrange): a 5-link chain on a
+//! fixed base, a floating 5-body chain, and the two_body model, all in a rotating frame.
+
+use kane_models::TwoBody;
+use kane_runtime::nalgebra::{SVector, Vector3};
+use kane_runtime::{kane_model, KaneModel, Loads};
+use kane_tests::lagrange::{AppliedLoads, Link, Tree};
+use kane_tests::rotation::{euler_parameters_from_dcm, mat_t_vec};
+use kane_tests::sample::Sample;
+
+/// Both formulations are exact up to rounding (a few hundred operations each, condition of
+/// the mass matrix ~1e3), so they agree far below this.
+const TOL: f64 = 1e-10;
+
+#[kane_model(
+    reference = rotating(axis = 3, rate = omega),
+    root = fixed(B0),
+    body(B0, mass = 1.0, inertia = diag(1.0, 1.0, 1.0)),
+    body(B1, mass = m1, inertia = diag(0.3, 0.4, 0.5)),
+    body(B2, mass = 2.0, inertia = diag(0.6, 0.2, 0.7)),
+    body(B3, mass = 1.5, inertia = full(0.5, 0.45, 0.3, 0.0, 0.0, 0.0)),
+    body(B4, mass = 0.8, inertia = diag(0.1, 0.2, 0.25)),
+    body(B5, mass = 1.2, inertia = diag(0.4, 0.3, 0.2)),
+    joint(revolute(B0 -> B1, axis = 1, angle = q1, speed = u1, at = [0.1, 0.0, 0.2], to_child = [0.0, 0.5, 0.0])),
+    joint(revolute(B1 -> B2, axis = 2, angle = q2, speed = u2, at = [0.0, 0.5, 0.1], to_child = [0.3, 0.0, -0.1])),
+    joint(revolute(B2 -> B3, axis = 3, angle = q3, speed = u3, at = [0.3, 0.1, 0.0], to_child = [0.4, 0.0, 0.0])),
+    joint(revolute(B3 -> B4, axis = 1, angle = q4, speed = u4, at = [0.4, 0.0, 0.05], to_child = [0.0, 0.2, 0.3])),
+    joint(revolute(B4 -> B5, axis = 2, angle = q5, speed = u5, at = [0.0, 0.2, 0.3], to_child = [-0.2, 0.1, 0.4])),
+)]
+struct FixedChain {
+    omega: f64,
+    m1: f64,
+}
+
+#[kane_model(
+    reference = rotating(axis = 3, rate = omega),
+    root = floating(B0, orientation = euler_parameters, angular = [w1, w2, w3], linear = [v1, v2, v3]),
+    body(B0, mass = 3.0, inertia = diag(1.0, 1.5, 2.0)),
+    body(B1, mass = 1.0, inertia = diag(0.3, 0.4, 0.5)),
+    body(B2, mass = 2.0, inertia = diag(0.6, 0.2, 0.7)),
+    body(B3, mass = 1.5, inertia = diag(0.5, 0.45, 0.3)),
+    body(B4, mass = 0.8, inertia = diag(0.1, 0.2, 0.25)),
+    joint(revolute(B0 -> B1, axis = 3, angle = b1, speed = ub1, at = [0.0, 0.0, 1.0], to_child = [0.1, 0.0, 0.5])),
+    joint(revolute(B1 -> B2, axis = 1, angle = b2, speed = ub2, at = [0.0, 0.2, 0.5], to_child = [0.0, 0.3, 0.0])),
+    joint(revolute(B2 -> B3, axis = 2, angle = b3, speed = ub3, at = [0.1, 0.3, 0.0], to_child = [0.0, 0.0, 0.4])),
+    joint(revolute(B0 -> B4, axis = 2, angle = b4, speed = ub4, at = [0.5, 0.0, -0.5], to_child = [0.3, 0.0, 0.0])),
+)]
+struct FloatingTree {
+    omega: f64,
+}
+
+fn fixed_tree(omega: f64, m1: f64) -> Tree {
+    let l = |parent, axis, s, j| Link { parent, axis, s, j };
+    Tree {
+        floating: false,
+        omega,
+        masses: vec![1.0, m1, 2.0, 1.5, 0.8, 1.2],
+        inertias: vec![[1.0; 3], [0.3, 0.4, 0.5], [0.6, 0.2, 0.7], [0.5, 0.45, 0.3], [0.1, 0.2, 0.25], [0.4, 0.3, 0.2]],
+        links: vec![
+            l(0, 0, [0.1, 0.0, 0.2], [0.0, 0.5, 0.0]),
+            l(1, 1, [0.0, 0.5, 0.1], [0.3, 0.0, -0.1]),
+            l(2, 2, [0.3, 0.1, 0.0], [0.4, 0.0, 0.0]),
+            l(3, 0, [0.4, 0.0, 0.05], [0.0, 0.2, 0.3]),
+            l(4, 1, [0.0, 0.2, 0.3], [-0.2, 0.1, 0.4]),
+        ],
+    }
+}
+
+fn floating_tree(omega: f64) -> Tree {
+    let l = |parent, axis, s, j| Link { parent, axis, s, j };
+    Tree {
+        floating: true,
+        omega,
+        masses: vec![3.0, 1.0, 2.0, 1.5, 0.8],
+        inertias: vec![[1.0, 1.5, 2.0], [0.3, 0.4, 0.5], [0.6, 0.2, 0.7], [0.5, 0.45, 0.3], [0.1, 0.2, 0.25]],
+        links: vec![
+            l(0, 2, [0.0, 0.0, 1.0], [0.1, 0.0, 0.5]),
+            l(1, 0, [0.0, 0.2, 0.5], [0.0, 0.3, 0.0]),
+            l(2, 1, [0.1, 0.3, 0.0], [0.0, 0.0, 0.4]),
+            l(0, 1, [0.5, 0.0, -0.5], [0.3, 0.0, 0.0]),
+        ],
+    }
+}
+
+fn random_loads(rng: &mut Sample, n: usize) -> AppliedLoads {
+    AppliedLoads {
+        force_a: (0..n).map(|_| rng.vec3(2.0)).collect(),
+        torque_body: (0..n).map(|_| rng.vec3(0.5)).collect(),
+    }
+}
+
+/// Kane's state (q, u) and body-frame loads from a Lagrange state.
+fn kane_state(tree: &Tree, x: &[f64], xd: &[f64], applied: &AppliedLoads) -> (Vec<f64>, Vec<f64>, Vec<[f64; 3]>) {
+    let conf = tree.configuration(x);
+    let mut q = Vec::new();
+    if tree.floating {
+        q.extend(euler_parameters_from_dcm(&conf[0].0));
+    }
+    q.extend(&x[tree.root_dof()..]);
+    if tree.floating {
+        let mt: f64 = tree.masses.iter().sum();
+        q.extend((0..3).map(|k| conf.iter().zip(&tree.masses).map(|((_, p), m)| m * p[k]).sum::<f64>() / mt));
+    }
+    let u = tree.kane_speeds(x, xd);
+    let force_body = conf.iter().zip(&applied.force_a).map(|((r, _), f)| mat_t_vec(r, *f)).collect();
+    (q, u, force_body)
+}
+
+fn assert_close(kane: &[f64], lagrange: &[f64], what: &str) {
+    let scale = lagrange.iter().fold(0.0f64, |s, x| s.max(x.abs()));
+    for (k, (a, b)) in kane.iter().zip(lagrange).enumerate() {
+        assert!((a - b).abs() <= TOL * scale, "{what}: u'{k} kane {a} lagrange {b}");
+    }
+}
+
+fn random_lagrange_state(rng: &mut Sample, tree: &Tree) -> (Vec<f64>, Vec<f64>) {
+    let n = tree.dof();
+    let mut x: Vec<f64> = (0..n).map(|_| rng.range(-1.0, 1.0)).collect();
+    if tree.floating {
+        for v in x.iter_mut().take(3) {
+            *v *= 50.0;
+        }
+    }
+    let xd: Vec<f64> = (0..n).map(|_| rng.range(-0.8, 0.8)).collect();
+    (x, xd)
+}
+
+fn check<const NQ: usize, const NU: usize, const NB: usize, M: KaneModel<NQ, NU, NB>>(model: &M, tree: &Tree, seed: u64, what: &str) {
+    let mut rng = Sample::new(seed);
+    for case in 0..10 {
+        let (x, xd) = random_lagrange_state(&mut rng, tree);
+        let applied = random_loads(&mut rng, NB);
+        let xdd = tree.accelerations(&x, &xd, &applied);
+        let want = tree.kane_udot(&x, &xd, &xdd);
+        let (q, u, fb) = kane_state(tree, &x, &xd, &applied);
+        let loads = Loads {
+            force: std::array::from_fn(|i| Vector3::from(fb[i])),
+            torque: std::array::from_fn(|i| Vector3::from(applied.torque_body[i])),
+        };
+        let (_, udot) = model.derivatives(&SVector::from_column_slice(&q), &SVector::from_column_slice(&u), |_| loads);
+        assert_close(udot.as_slice(), &want, &format!("{what} case {case}"));
+    }
+}
+
+#[test]
+fn fixed_base_five_link_chain_matches_lagrange() {
+    for omega in [0.0, 0.3] {
+        check(&FixedChain { omega, m1: 1.7 }, &fixed_tree(omega, 1.7), 1, &format!("fixed chain omega {omega}"));
+    }
+}
+
+#[test]
+fn floating_five_body_tree_matches_lagrange() {
+    for omega in [0.0, 0.2] {
+        check(&FloatingTree { omega }, &floating_tree(omega), 2, &format!("floating tree omega {omega}"));
+    }
+}
+
+#[test]
+fn two_body_matches_lagrange() {
+    let model = TwoBody {
+        omega: 0.1,
+        m_b: 100.0,
+        m_r: 40.0,
+        ib1: 30.0,
+        ib2: 35.0,
+        ib3: 12.0,
+        ir1: 8.0,
+        ir2: 9.0,
+        ir3: 4.0,
+        s1: 0.1,
+        s2: -0.2,
+        s3: 1.5,
+        j1: 0.05,
+        j2: 0.1,
+        j3: 0.8,
+    };
+    let tree = Tree {
+        floating: true,
+        omega: 0.1,
+        masses: vec![100.0, 40.0],
+        inertias: vec![[30.0, 35.0, 12.0], [8.0, 9.0, 4.0]],
+        links: vec![Link { parent: 0, axis: 2, s: [0.1, -0.2, 1.5], j: [0.05, 0.1, 0.8] }],
+    };
+    check(&model, &tree, 3, "two_body");
+}
