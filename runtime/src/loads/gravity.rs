@@ -1,0 +1,136 @@
+//! Point-mass gravity differences without cancellation (Encke's method, Battin's f(q)).
+//!
+//! The coupled model needs g(r^O + rho) - g(r^O) with |rho| from millimetres to thousands of
+//! kilometres while |r^O| is about 3.2e8 m; subtracting two absolute accelerations would lose
+//! up to 11 of 16 digits. With d = r^O - r_P and r = d + rho (both relative to the primary P):
+//!
+//! g(r) - g(d) = GM / |r|^3 (F d - rho),  F = (|r|/|d|)^3 - 1 = q (3 + 3q + q^2) / (1 + (1+q)^(3/2)),
+//! q = (|r|^2 - |d|^2) / |d|^2 = rho . (2 d + rho) / |d|^2,
+//!
+//! every term of which is formed from rho directly (Battin, An Introduction to the Mathematics
+//! and Methods of Astrodynamics, §8.4).
+
+use nalgebra::Vector3;
+
+/// g_P(d + rho) - g_P(d) for a point mass of parameter `gm` (m^3/s^2); `d` is the reference
+/// point relative to the primary, `rho` the offset from the reference point (m).
+pub fn encke_difference(gm: f64, d: Vector3<f64>, rho: Vector3<f64>) -> Vector3<f64> {
+    let q = rho.dot(&(2.0 * d + rho)) / d.norm_squared();
+    let s = 1.0 + q;
+    let f = q * (3.0 + 3.0 * q + q * q) / (1.0 + s * s.sqrt());
+    let r = d + rho;
+    let r3 = r.norm_squared() * r.norm();
+    (gm / r3) * (f * d - rho)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::constants::{gm_earth_m3_s2, gm_moon_m3_s2, L_STAR_M, MU};
+
+    /// Double-double arithmetic (about 32 significant digits), enough to evaluate the plain
+    /// difference g(d + rho) - g(d) exactly to double precision even after the cancellation.
+    #[derive(Clone, Copy, Debug)]
+    struct Dd(f64, f64);
+
+    fn two_sum(a: f64, b: f64) -> Dd {
+        let s = a + b;
+        let bb = s - a;
+        Dd(s, (a - (s - bb)) + (b - bb))
+    }
+
+    impl Dd {
+        fn from(x: f64) -> Dd {
+            Dd(x, 0.0)
+        }
+        fn add(self, o: Dd) -> Dd {
+            let s = two_sum(self.0, o.0);
+            let t = two_sum(self.1, o.1);
+            let v = two_sum(s.0, s.1 + t.0);
+            two_sum(v.0, v.1 + t.1)
+        }
+        fn neg(self) -> Dd {
+            Dd(-self.0, -self.1)
+        }
+        fn mul(self, o: Dd) -> Dd {
+            let p = self.0 * o.0;
+            let e = self.0.mul_add(o.0, -p);
+            two_sum(p, e + (self.0 * o.1 + self.1 * o.0))
+        }
+        fn div(self, o: Dd) -> Dd {
+            let q1 = self.0 / o.0;
+            let r = self.add(o.mul(Dd::from(q1)).neg());
+            let q2 = r.0 / o.0;
+            let r = r.add(o.mul(Dd::from(q2)).neg());
+            let q3 = r.0 / o.0;
+            two_sum(q1, q2).add(Dd::from(q3))
+        }
+        fn sqrt(self) -> Dd {
+            let x = Dd::from(self.0.sqrt());
+            // One Newton step in double-double: x + (a - x^2) / (2x).
+            x.add(self.add(x.mul(x).neg()).div(x.mul(Dd::from(2.0))))
+        }
+    }
+
+    /// -GM r / |r|^3 in double-double.
+    fn gravity_dd(gm: f64, r: [Dd; 3]) -> [Dd; 3] {
+        let n2 = r[0].mul(r[0]).add(r[1].mul(r[1])).add(r[2].mul(r[2]));
+        let r3 = n2.mul(n2.sqrt());
+        r.map(|c| Dd::from(-gm).mul(c).div(r3))
+    }
+
+    fn reference_difference(gm: f64, d: Vector3<f64>, rho: Vector3<f64>) -> Vector3<f64> {
+        let dd = [Dd::from(d.x), Dd::from(d.y), Dd::from(d.z)];
+        let r = [0, 1, 2].map(|k| Dd::from(d[k]).add(Dd::from(rho[k])));
+        let (g1, g0) = (gravity_dd(gm, r), gravity_dd(gm, dd));
+        Vector3::from_fn(|k, _| {
+            let x = g1[k].add(g0[k].neg());
+            x.0 + x.1
+        })
+    }
+
+    #[test]
+    fn matches_extended_precision_from_a_millimetre_to_ten_thousand_km() {
+        // Reference point near L1 and on a halo-like offset; Earth and Moon as primaries.
+        let r_o = Vector3::new(0.8369, 0.012, 0.05) * L_STAR_M;
+        let primaries = [
+            (Vector3::new(-MU * L_STAR_M, 0.0, 0.0), gm_earth_m3_s2()),
+            (Vector3::new((1.0 - MU) * L_STAR_M, 0.0, 0.0), gm_moon_m3_s2()),
+        ];
+        let directions = [
+            Vector3::new(1.0, 0.0, 0.0),
+            Vector3::new(0.3, -0.8, 0.52),
+            Vector3::new(-0.6, 0.1, -0.79),
+        ];
+        let mut worst = 0.0f64;
+        for exp in -3..=7 {
+            let size = 10f64.powi(exp); // 1 mm .. 10 000 km
+            for dir in &directions {
+                let rho = dir.normalize() * size;
+                for (r_p, gm) in &primaries {
+                    let d = r_o - r_p;
+                    let got = encke_difference(*gm, d, rho);
+                    let want = reference_difference(*gm, d, rho);
+                    let err = (got - want).norm() / want.norm();
+                    worst = worst.max(err);
+                }
+            }
+        }
+        // The Encke form has no cancellation: its error is a few roundings of each operand,
+        // ~1e-15 relative. The naive f64 difference would be wrong at 1e-5 for 1 mm.
+        assert!(worst < 1e-13, "worst relative error {worst:e}");
+    }
+
+    #[test]
+    fn naive_difference_would_fail() {
+        // Documents why Encke is needed: the plain f64 difference at 1 mm is far off.
+        let (r_p, gm) = (Vector3::new(-MU * L_STAR_M, 0.0, 0.0), gm_earth_m3_s2());
+        let d = Vector3::new(0.8369, 0.0, 0.0) * L_STAR_M - r_p;
+        let rho = Vector3::new(1e-3, 0.0, 0.0);
+        let g = |r: Vector3<f64>| -gm * r / r.norm().powi(3);
+        let naive = g(d + rho) - g(d);
+        let want = reference_difference(gm, d, rho);
+        // About 1e-5 relative: ten orders of magnitude worse than the Encke form.
+    assert!((naive - want).norm() / want.norm() > 1e-8);
+    }
+}
