@@ -2,7 +2,9 @@
 //!
 //! - [`RigidBody`]: one rigid body, 6 degrees of freedom (MODEL.md `rigid_body`).
 //! - [`TwoBody`]: bus and rotor on a revolute joint, 7 degrees of freedom (`two_body`).
+//! - [`derivative`]: `kane derivative`, one model at one state (MODEL.md §6).
 
+pub mod derivative;
 pub mod rigid_body;
 pub mod two_body;
 

@@ -45,3 +45,26 @@ pub struct TwoBody {
     pub j2: f64,
     pub j3: f64,
 }
+
+impl TwoBody {
+    /// Every parameter zero, to be filled in by name (e.g. from a request).
+    pub fn zeroed() -> TwoBody {
+        TwoBody {
+            omega: 0.0,
+            m_b: 0.0,
+            m_r: 0.0,
+            ib1: 0.0,
+            ib2: 0.0,
+            ib3: 0.0,
+            ir1: 0.0,
+            ir2: 0.0,
+            ir3: 0.0,
+            s1: 0.0,
+            s2: 0.0,
+            s3: 0.0,
+            j1: 0.0,
+            j2: 0.0,
+            j3: 0.0,
+        }
+    }
+}

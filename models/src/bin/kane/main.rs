@@ -1,11 +1,34 @@
 //! The `kane` command-line program.
-use clap::Parser;
 
-/// kane: spacecraft dynamics derived with Kane's method.
+mod derivative;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// kane: spacecraft dynamics near the Earth-Moon libration points, derived with Kane's method.
 #[derive(Parser)]
-#[command(name = "kane", version)]
-struct Cli {}
+#[command(name = "kane", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
 
-fn main() {
-    let _cli = Cli::parse();
+#[derive(Subcommand)]
+enum Command {
+    Derivative(derivative::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Derivative(args) => derivative::run(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(message) => {
+            eprintln!("error: {message}");
+            ExitCode::from(2)
+        }
+    }
 }

@@ -1,0 +1,74 @@
+//! `kane derivative` end to end: good requests answer JSON, every malformed request of
+//! MODEL.md §6 is a clear error on stderr with exit code 2 (never a panic, exit 101).
+
+use std::io::Write;
+use std::process::{Command, Stdio};
+
+fn run(input: &str) -> (i32, String, String) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_kane"))
+        .arg("derivative")
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("kane runs");
+    child.stdin.take().unwrap().write_all(input.as_bytes()).unwrap();
+    let out = child.wait_with_output().unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+const TWO_BODY: &str = r#"{"model": "two_body",
+  "params": {"m_b": 100, "m_r": 100, "ib1": 833.6, "ib2": 833.6, "ib3": 0.5, "ir1": 833.6, "ir2": 833.6, "ir3": 0.5,
+             "s1": 0, "s2": 0, "s3": 5, "j1": 0.01, "j2": 0, "j3": 5},
+  "t": 1000.0, "reference": [0.8234, 0, 0.02, 0, 0.13, 0],
+  "q": [0.1, 0.2, 0.3, 0.9273618495495704, 0.3, 10, -5, 2],
+  "u": [0.001, -0.002, 0.003, 0.1, 0.01, 0.02, -0.01],
+  "environment": {"gravity_gradient": true, "sail": {"ac": 0.01, "reference": {"ac": 0.01}}}}"#;
+
+#[test]
+fn answers_a_good_request() {
+    let (code, out, err) = run(TWO_BODY);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["qdot"].as_array().unwrap().len(), 8);
+    assert_eq!(v["udot"].as_array().unwrap().len(), 7);
+    assert_eq!(v["mass_matrix"].as_array().unwrap().len(), 7);
+    assert_eq!(v["forcing"].as_array().unwrap().len(), 7);
+}
+
+fn edit(from: &str, to: &str) -> String {
+    assert!(TWO_BODY.contains(from), "{from}");
+    TWO_BODY.replacen(from, to, 1)
+}
+
+#[test]
+fn rejects_every_malformed_request_with_a_clear_message() {
+    let cases: Vec<(String, &str)> = vec![
+        ("not json".into(), "not valid JSON"),
+        (edit("\"two_body\"", "\"three_body\""), "unknown model `three_body`"),
+        (edit("\"m_b\": 100, ", ""), "missing parameter `m_b`"),
+        (edit("\"j3\": 5", "\"j3\": 5, \"j4\": 1"), "no parameter `j4`"),
+        (edit("\"t\": 1000.0", "\"t\": 1000.0, \"dt\": 1"), "unknown field `dt`"),
+        (edit("\"gravity_gradient\": true", "\"gravity_gradient\": true, \"drag\": 1"), "unknown field `drag`"),
+        (edit("[0.8234, 0, 0.02, 0, 0.13, 0]", "[0.8234, 0, 0.02, 0, 0.13]"), "`reference` must have 6 numbers, found 5"),
+        (edit("0.3, 10, -5, 2]", "0.3, 10, -5]"), "`q` must have 8 numbers, found 7"),
+        (edit("-0.01]", "-0.01, 0]"), "`u` must have 7 numbers, found 8"),
+        (edit("\"t\": 1000.0", "\"t\": 1e999"), "not valid JSON"),
+        (edit("\"m_r\": 100", "\"m_r\": 0"), "mass of body R must be positive"),
+        (edit("\"m_b\": 100", "\"m_b\": -3"), "mass of body B must be positive"),
+        (edit("\"ib3\": 0.5", "\"ib3\": 2000"), "triangle inequality"),
+        (edit("0.9273618495495704", "0.95"), "Euler parameters are not unit"),
+        (edit("\"s1\": 0", "\"s1\": \"zero\""), "not valid JSON"),
+        (edit("\"model\": \"two_body\",", ""), "missing field `model`"),
+    ];
+    for (input, expect) in cases {
+        let (code, out, err) = run(&input);
+        assert_eq!(code, 2, "exit code for {expect}: stderr {err}");
+        assert!(out.is_empty(), "nothing on stdout for {expect}");
+        assert!(err.contains(expect), "stderr for {expect:?}: {err}");
+    }
+}
