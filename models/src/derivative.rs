@@ -31,17 +31,34 @@ pub enum Error {
     #[error("unknown model `{0}`; built-in models: rigid_body, two_body")]
     UnknownModel(String),
     #[error("model `{model}` is missing parameter `{key}` (expected: {expected})")]
-    MissingParameter { model: String, key: String, expected: String },
+    MissingParameter {
+        model: String,
+        key: String,
+        expected: String,
+    },
     #[error("model `{model}` has no parameter `{key}` (expected: {expected})")]
-    UnknownParameter { model: String, key: String, expected: String },
+    UnknownParameter {
+        model: String,
+        key: String,
+        expected: String,
+    },
     #[error("`{key}` must have {expected} numbers, found {found}")]
-    Length { key: String, expected: usize, found: usize },
+    Length {
+        key: String,
+        expected: usize,
+        found: usize,
+    },
     #[error("`{key}` is not a finite number ({value})")]
     NonFinite { key: String, value: f64 },
     #[error("mass of body {body} must be positive, found {value} kg")]
     Mass { body: String, value: f64 },
     #[error("principal inertias of body {body} ({i1}, {i2}, {i3}) kg m^2 violate the triangle inequality")]
-    Triangle { body: String, i1: f64, i2: f64, i3: f64 },
+    Triangle {
+        body: String,
+        i1: f64,
+        i2: f64,
+        i3: f64,
+    },
     #[error("Euler parameters are not unit: |eps| = {norm} (| |eps| - 1 | must be at most 1e-6)")]
     EulerNorm { norm: f64 },
     #[error("the derivative is not finite at this state (is the mass matrix singular?)")]
@@ -107,13 +124,20 @@ fn finite(key: &str, value: f64) -> Result<f64, Error> {
     if value.is_finite() {
         Ok(value)
     } else {
-        Err(Error::NonFinite { key: key.to_string(), value })
+        Err(Error::NonFinite {
+            key: key.to_string(),
+            value,
+        })
     }
 }
 
 fn exact<const N: usize>(key: &str, v: &[f64]) -> Result<SVector<f64, N>, Error> {
     if v.len() != N {
-        return Err(Error::Length { key: key.to_string(), expected: N, found: v.len() });
+        return Err(Error::Length {
+            key: key.to_string(),
+            expected: N,
+            found: v.len(),
+        });
     }
     for (i, &x) in v.iter().enumerate() {
         finite(&format!("{key}[{i}]"), x)?;
@@ -132,14 +156,28 @@ fn environment(spec: &Option<EnvironmentSpec>) -> Result<Environment, Error> {
                 None => None,
                 Some(r) => Some(SailReference {
                     ac: finite("environment.sail.reference.ac", r.ac)?,
-                    alpha_s: finite("environment.sail.reference.alpha_s_deg", r.alpha_s_deg.unwrap_or(DEFAULT_ALPHA_S_DEG))?.to_radians(),
-                    theta_s: finite("environment.sail.reference.theta_s_deg", r.theta_s_deg.unwrap_or(DEFAULT_THETA_S_DEG))?.to_radians(),
+                    alpha_s: finite(
+                        "environment.sail.reference.alpha_s_deg",
+                        r.alpha_s_deg.unwrap_or(DEFAULT_ALPHA_S_DEG),
+                    )?
+                    .to_radians(),
+                    theta_s: finite(
+                        "environment.sail.reference.theta_s_deg",
+                        r.theta_s_deg.unwrap_or(DEFAULT_THETA_S_DEG),
+                    )?
+                    .to_radians(),
                 }),
             };
-            Some(SailEnvironment { ac: finite("environment.sail.ac", s.ac)?, reference })
+            Some(SailEnvironment {
+                ac: finite("environment.sail.ac", s.ac)?,
+                reference,
+            })
         }
     };
-    Ok(Environment { gravity_gradient: spec.gravity_gradient, sail })
+    Ok(Environment {
+        gravity_gradient: spec.gravity_gradient,
+        sail,
+    })
 }
 
 /// Sets the model's parameters from the request: exactly the keys of MODEL.md §6 (every
@@ -149,11 +187,19 @@ fn configure<const NQ: usize, const NU: usize, const NB: usize, M: KaneModel<NQ,
     name: &str,
     params: &BTreeMap<String, f64>,
 ) -> Result<(), Error> {
-    let keys: Vec<&str> = M::PARAMETERS.iter().copied().filter(|p| Some(*p) != M::RATE_PARAMETER).collect();
+    let keys: Vec<&str> = M::PARAMETERS
+        .iter()
+        .copied()
+        .filter(|p| Some(*p) != M::RATE_PARAMETER)
+        .collect();
     let expected = keys.join(", ");
     for key in params.keys() {
         if !keys.contains(&key.as_str()) {
-            return Err(Error::UnknownParameter { model: name.into(), key: key.clone(), expected });
+            return Err(Error::UnknownParameter {
+                model: name.into(),
+                key: key.clone(),
+                expected,
+            });
         }
     }
     for key in &keys {
@@ -169,12 +215,20 @@ fn configure<const NQ: usize, const NU: usize, const NB: usize, M: KaneModel<NQ,
     }
     for (body, mp) in M::BODY_NAMES.iter().zip(model.mass_properties()) {
         if mp.mass <= 0.0 {
-            return Err(Error::Mass { body: body.to_string(), value: mp.mass });
+            return Err(Error::Mass {
+                body: body.to_string(),
+                value: mp.mass,
+            });
         }
         let (i1, i2, i3) = (mp.inertia[(0, 0)], mp.inertia[(1, 1)], mp.inertia[(2, 2)]);
         let ok = |a: f64, b: f64, c: f64| a + b - c >= -TRIANGLE_SLACK * (a + b).abs().max(c.abs());
         if !(ok(i1, i2, i3) && ok(i2, i3, i1) && ok(i3, i1, i2)) {
-            return Err(Error::Triangle { body: body.to_string(), i1, i2, i3 });
+            return Err(Error::Triangle {
+                body: body.to_string(),
+                i1,
+                i2,
+                i3,
+            });
         }
     }
     Ok(())
@@ -204,10 +258,18 @@ fn evaluate<const NQ: usize, const NU: usize, const NB: usize, M: KaneModel<NQ, 
     let response = Response {
         qdot: qdot.iter().copied().collect(),
         udot: udot.iter().copied().collect(),
-        mass_matrix: (0..NU).map(|r| (0..NU).map(|c| a[(r, c)]).collect()).collect(),
+        mass_matrix: (0..NU)
+            .map(|r| (0..NU).map(|c| a[(r, c)]).collect())
+            .collect(),
         forcing: w.iter().copied().collect(),
     };
-    let all_finite = response.qdot.iter().chain(&response.udot).chain(&response.forcing).chain(response.mass_matrix.iter().flatten()).all(|x| x.is_finite());
+    let all_finite = response
+        .qdot
+        .iter()
+        .chain(&response.udot)
+        .chain(&response.forcing)
+        .chain(response.mass_matrix.iter().flatten())
+        .all(|x| x.is_finite());
     if all_finite {
         Ok(response)
     } else {
@@ -218,7 +280,16 @@ fn evaluate<const NQ: usize, const NU: usize, const NB: usize, M: KaneModel<NQ, 
 /// Evaluates a parsed request.
 pub fn derivative(request: &Request) -> Result<Response, Error> {
     match request.model.as_str() {
-        "rigid_body" => evaluate(RigidBody { omega: 0.0, m: 0.0, i1: 0.0, i2: 0.0, i3: 0.0 }, request),
+        "rigid_body" => evaluate(
+            RigidBody {
+                omega: 0.0,
+                m: 0.0,
+                i1: 0.0,
+                i2: 0.0,
+                i3: 0.0,
+            },
+            request,
+        ),
         "two_body" => evaluate(TwoBody::zeroed(), request),
         other => Err(Error::UnknownModel(other.to_string())),
     }

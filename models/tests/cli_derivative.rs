@@ -12,7 +12,12 @@ fn run(input: &str) -> (i32, String, String) {
         .stderr(Stdio::piped())
         .spawn()
         .expect("kane runs");
-    child.stdin.take().unwrap().write_all(input.as_bytes()).unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(input.as_bytes())
+        .unwrap();
     let out = child.wait_with_output().unwrap();
     (
         out.status.code().unwrap_or(-1),
@@ -49,21 +54,60 @@ fn edit(from: &str, to: &str) -> String {
 fn rejects_every_malformed_request_with_a_clear_message() {
     let cases: Vec<(String, &str)> = vec![
         ("not json".into(), "not valid JSON"),
-        (edit("\"two_body\"", "\"three_body\""), "unknown model `three_body`"),
+        (
+            edit("\"two_body\"", "\"three_body\""),
+            "unknown model `three_body`",
+        ),
         (edit("\"m_b\": 100, ", ""), "missing parameter `m_b`"),
-        (edit("\"j3\": 5", "\"j3\": 5, \"j4\": 1"), "no parameter `j4`"),
-        (edit("\"t\": 1000.0", "\"t\": 1000.0, \"dt\": 1"), "unknown field `dt`"),
-        (edit("\"gravity_gradient\": true", "\"gravity_gradient\": true, \"drag\": 1"), "unknown field `drag`"),
-        (edit("[0.8234, 0, 0.02, 0, 0.13, 0]", "[0.8234, 0, 0.02, 0, 0.13]"), "`reference` must have 6 numbers, found 5"),
-        (edit("0.3, 10, -5, 2]", "0.3, 10, -5]"), "`q` must have 8 numbers, found 7"),
-        (edit("-0.01]", "-0.01, 0]"), "`u` must have 7 numbers, found 8"),
+        (
+            edit("\"j3\": 5", "\"j3\": 5, \"j4\": 1"),
+            "no parameter `j4`",
+        ),
+        (
+            edit("\"t\": 1000.0", "\"t\": 1000.0, \"dt\": 1"),
+            "unknown field `dt`",
+        ),
+        (
+            edit(
+                "\"gravity_gradient\": true",
+                "\"gravity_gradient\": true, \"drag\": 1",
+            ),
+            "unknown field `drag`",
+        ),
+        (
+            edit(
+                "[0.8234, 0, 0.02, 0, 0.13, 0]",
+                "[0.8234, 0, 0.02, 0, 0.13]",
+            ),
+            "`reference` must have 6 numbers, found 5",
+        ),
+        (
+            edit("0.3, 10, -5, 2]", "0.3, 10, -5]"),
+            "`q` must have 8 numbers, found 7",
+        ),
+        (
+            edit("-0.01]", "-0.01, 0]"),
+            "`u` must have 7 numbers, found 8",
+        ),
         (edit("\"t\": 1000.0", "\"t\": 1e999"), "not valid JSON"),
-        (edit("\"m_r\": 100", "\"m_r\": 0"), "mass of body R must be positive"),
-        (edit("\"m_b\": 100", "\"m_b\": -3"), "mass of body B must be positive"),
+        (
+            edit("\"m_r\": 100", "\"m_r\": 0"),
+            "mass of body R must be positive",
+        ),
+        (
+            edit("\"m_b\": 100", "\"m_b\": -3"),
+            "mass of body B must be positive",
+        ),
         (edit("\"ib3\": 0.5", "\"ib3\": 2000"), "triangle inequality"),
-        (edit("0.9273618495495704", "0.95"), "Euler parameters are not unit"),
+        (
+            edit("0.9273618495495704", "0.95"),
+            "Euler parameters are not unit",
+        ),
         (edit("\"s1\": 0", "\"s1\": \"zero\""), "not valid JSON"),
-        (edit("\"model\": \"two_body\",", ""), "missing field `model`"),
+        (
+            edit("\"model\": \"two_body\",", ""),
+            "missing field `model`",
+        ),
     ];
     for (input, expect) in cases {
         let (code, out, err) = run(&input);

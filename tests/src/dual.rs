@@ -4,7 +4,9 @@
 use std::ops::{Add, Mul, Neg, Sub};
 
 /// The arithmetic the reference formulations need.
-pub trait Scalar: Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Neg<Output = Self> {
+pub trait Scalar:
+    Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Neg<Output = Self>
+{
     fn from_f64(x: f64) -> Self;
     fn sin(self) -> Self;
     fn cos(self) -> Self;
@@ -33,7 +35,10 @@ impl<T: Scalar> Dual<T> {
         Dual { re, eps }
     }
     pub fn constant(re: T) -> Self {
-        Dual { re, eps: T::from_f64(0.0) }
+        Dual {
+            re,
+            eps: T::from_f64(0.0),
+        }
     }
 }
 

@@ -65,7 +65,10 @@ impl Tree {
     pub fn configuration<S: Scalar>(&self, x: &[S]) -> Vec<(M3<S>, [S; 3])> {
         let mut out: Vec<(M3<S>, [S; 3])> = Vec::new();
         if self.floating {
-            let r = mat_mul(&elementary(2, x[3]), &mat_mul(&elementary(1, x[4]), &elementary(0, x[5])));
+            let r = mat_mul(
+                &elementary(2, x[3]),
+                &mat_mul(&elementary(1, x[4]), &elementary(0, x[5])),
+            );
             out.push((r, [x[0], x[1], x[2]]));
         } else {
             let i = elementary(0, c::<S>(0.0));
@@ -97,7 +100,8 @@ impl Tree {
                 let w_x = cross(omega_a, pr);
                 let v: [S; 3] = std::array::from_fn(|m| pd[m] + w_x[m]);
                 // [omega]x = R^T R'
-                let rt_rd = |a: usize, b: usize| (0..3).fold(c::<S>(0.0), |s, k| s + rr[k][a] * rd[k][b]);
+                let rt_rd =
+                    |a: usize, b: usize| (0..3).fold(c::<S>(0.0), |s, k| s + rr[k][a] * rd[k][b]);
                 let w_rel = [rt_rd(2, 1), rt_rd(0, 2), rt_rd(1, 0)];
                 let w_ref = mat_t_vec(&rr, omega_a);
                 let w: [S; 3] = std::array::from_fn(|m| w_rel[m] + w_ref[m]);
@@ -134,7 +138,10 @@ impl Tree {
     pub fn accelerations(&self, x: &[f64], xd: &[f64], loads: &AppliedLoads) -> Vec<f64> {
         let n = self.dof();
         let d1 = |v: &[f64], k: Option<usize>| -> Vec<Dual<f64>> {
-            v.iter().enumerate().map(|(i, &a)| Dual::new(a, if Some(i) == k { 1.0 } else { 0.0 })).collect()
+            v.iter()
+                .enumerate()
+                .map(|(i, &a)| Dual::new(a, if Some(i) == k { 1.0 } else { 0.0 }))
+                .collect()
         };
         let mut mass = DMatrix::zeros(n, n);
         let mut rhs = DVector::zeros(n);
@@ -153,16 +160,28 @@ impl Tree {
                 q += dot(loads.force_a[i], dp) + dot(loads.torque_body[i], dw);
             }
             // d/dt(dT/dx'_k) with x'' = 0, and the row of the mass matrix.
-            let xx: Vec<Dual<Dual<f64>>> = x.iter().zip(xd).map(|(&a, &b)| Dual::new(Dual::new(a, 0.0), Dual::new(b, 0.0))).collect();
+            let xx: Vec<Dual<Dual<f64>>> = x
+                .iter()
+                .zip(xd)
+                .map(|(&a, &b)| Dual::new(Dual::new(a, 0.0), Dual::new(b, 0.0)))
+                .collect();
             let xdk: Vec<Dual<Dual<f64>>> = xd
                 .iter()
                 .enumerate()
-                .map(|(i, &a)| Dual::new(Dual::new(a, if i == k { 1.0 } else { 0.0 }), Dual::new(0.0, 0.0)))
+                .map(|(i, &a)| {
+                    Dual::new(
+                        Dual::new(a, if i == k { 1.0 } else { 0.0 }),
+                        Dual::new(0.0, 0.0),
+                    )
+                })
                 .collect();
             let coupling = self.kinetic_energy(&xx, &xdk).eps.eps;
             rhs[k] = q + dt_dx - coupling;
             for l in 0..n {
-                let xc: Vec<Dual<Dual<f64>>> = x.iter().map(|&a| Dual::new(Dual::new(a, 0.0), Dual::new(0.0, 0.0))).collect();
+                let xc: Vec<Dual<Dual<f64>>> = x
+                    .iter()
+                    .map(|&a| Dual::new(Dual::new(a, 0.0), Dual::new(0.0, 0.0)))
+                    .collect();
                 let xdkl: Vec<Dual<Dual<f64>>> = xd
                     .iter()
                     .enumerate()
@@ -176,7 +195,12 @@ impl Tree {
                 mass[(k, l)] = self.kinetic_energy(&xc, &xdkl).eps.eps;
             }
         }
-        mass.lu().solve(&rhs).expect("the mass matrix is positive definite").iter().copied().collect()
+        mass.lu()
+            .solve(&rhs)
+            .expect("the mass matrix is positive definite")
+            .iter()
+            .copied()
+            .collect()
     }
 
     /// Kane's u' from Lagrange's x'' by differentiating the speed map along the motion.

@@ -12,7 +12,9 @@ pub fn integrate(
 ) -> Vec<f64> {
     let mut x = x0.to_vec();
     let mut t = t0;
-    let axpy = |x: &[f64], a: f64, k: &[f64]| -> Vec<f64> { x.iter().zip(k).map(|(xi, ki)| xi + a * ki).collect() };
+    let axpy = |x: &[f64], a: f64, k: &[f64]| -> Vec<f64> {
+        x.iter().zip(k).map(|(xi, ki)| xi + a * ki).collect()
+    };
     for _ in 0..steps {
         let k1 = f(t, &x);
         let k2 = f(t + h / 2.0, &axpy(&x, h / 2.0, &k1));

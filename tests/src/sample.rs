@@ -23,7 +23,11 @@ impl Sample {
     }
 
     pub fn vec3(&mut self, scale: f64) -> [f64; 3] {
-        [self.range(-scale, scale), self.range(-scale, scale), self.range(-scale, scale)]
+        [
+            self.range(-scale, scale),
+            self.range(-scale, scale),
+            self.range(-scale, scale),
+        ]
     }
 
     /// Unit Euler parameters of a random rotation of moderate size.

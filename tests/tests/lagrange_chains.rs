@@ -56,7 +56,14 @@ fn fixed_tree(omega: f64, m1: f64) -> Tree {
         floating: false,
         omega,
         masses: vec![1.0, m1, 2.0, 1.5, 0.8, 1.2],
-        inertias: vec![[1.0; 3], [0.3, 0.4, 0.5], [0.6, 0.2, 0.7], [0.5, 0.45, 0.3], [0.1, 0.2, 0.25], [0.4, 0.3, 0.2]],
+        inertias: vec![
+            [1.0; 3],
+            [0.3, 0.4, 0.5],
+            [0.6, 0.2, 0.7],
+            [0.5, 0.45, 0.3],
+            [0.1, 0.2, 0.25],
+            [0.4, 0.3, 0.2],
+        ],
         links: vec![
             l(0, 0, [0.1, 0.0, 0.2], [0.0, 0.5, 0.0]),
             l(1, 1, [0.0, 0.5, 0.1], [0.3, 0.0, -0.1]),
@@ -73,7 +80,13 @@ fn floating_tree(omega: f64) -> Tree {
         floating: true,
         omega,
         masses: vec![3.0, 1.0, 2.0, 1.5, 0.8],
-        inertias: vec![[1.0, 1.5, 2.0], [0.3, 0.4, 0.5], [0.6, 0.2, 0.7], [0.5, 0.45, 0.3], [0.1, 0.2, 0.25]],
+        inertias: vec![
+            [1.0, 1.5, 2.0],
+            [0.3, 0.4, 0.5],
+            [0.6, 0.2, 0.7],
+            [0.5, 0.45, 0.3],
+            [0.1, 0.2, 0.25],
+        ],
         links: vec![
             l(0, 2, [0.0, 0.0, 1.0], [0.1, 0.0, 0.5]),
             l(1, 0, [0.0, 0.2, 0.5], [0.0, 0.3, 0.0]),
@@ -91,7 +104,12 @@ fn random_loads(rng: &mut Sample, n: usize) -> AppliedLoads {
 }
 
 /// Kane's state (q, u) and body-frame loads from a Lagrange state.
-fn kane_state(tree: &Tree, x: &[f64], xd: &[f64], applied: &AppliedLoads) -> (Vec<f64>, Vec<f64>, Vec<[f64; 3]>) {
+fn kane_state(
+    tree: &Tree,
+    x: &[f64],
+    xd: &[f64],
+    applied: &AppliedLoads,
+) -> (Vec<f64>, Vec<f64>, Vec<[f64; 3]>) {
     let conf = tree.configuration(x);
     let mut q = Vec::new();
     if tree.floating {
@@ -100,17 +118,30 @@ fn kane_state(tree: &Tree, x: &[f64], xd: &[f64], applied: &AppliedLoads) -> (Ve
     q.extend(&x[tree.root_dof()..]);
     if tree.floating {
         let mt: f64 = tree.masses.iter().sum();
-        q.extend((0..3).map(|k| conf.iter().zip(&tree.masses).map(|((_, p), m)| m * p[k]).sum::<f64>() / mt));
+        q.extend((0..3).map(|k| {
+            conf.iter()
+                .zip(&tree.masses)
+                .map(|((_, p), m)| m * p[k])
+                .sum::<f64>()
+                / mt
+        }));
     }
     let u = tree.kane_speeds(x, xd);
-    let force_body = conf.iter().zip(&applied.force_a).map(|((r, _), f)| mat_t_vec(r, *f)).collect();
+    let force_body = conf
+        .iter()
+        .zip(&applied.force_a)
+        .map(|((r, _), f)| mat_t_vec(r, *f))
+        .collect();
     (q, u, force_body)
 }
 
 fn assert_close(kane: &[f64], lagrange: &[f64], what: &str) {
     let scale = lagrange.iter().fold(0.0f64, |s, x| s.max(x.abs()));
     for (k, (a, b)) in kane.iter().zip(lagrange).enumerate() {
-        assert!((a - b).abs() <= TOL * scale, "{what}: u'{k} kane {a} lagrange {b}");
+        assert!(
+            (a - b).abs() <= TOL * scale,
+            "{what}: u'{k} kane {a} lagrange {b}"
+        );
     }
 }
 
@@ -126,7 +157,12 @@ fn random_lagrange_state(rng: &mut Sample, tree: &Tree) -> (Vec<f64>, Vec<f64>) 
     (x, xd)
 }
 
-fn check<const NQ: usize, const NU: usize, const NB: usize, M: KaneModel<NQ, NU, NB>>(model: &M, tree: &Tree, seed: u64, what: &str) {
+fn check<const NQ: usize, const NU: usize, const NB: usize, M: KaneModel<NQ, NU, NB>>(
+    model: &M,
+    tree: &Tree,
+    seed: u64,
+    what: &str,
+) {
     let mut rng = Sample::new(seed);
     for case in 0..10 {
         let (x, xd) = random_lagrange_state(&mut rng, tree);
@@ -138,7 +174,11 @@ fn check<const NQ: usize, const NU: usize, const NB: usize, M: KaneModel<NQ, NU,
             force: std::array::from_fn(|i| Vector3::from(fb[i])),
             torque: std::array::from_fn(|i| Vector3::from(applied.torque_body[i])),
         };
-        let (_, udot) = model.derivatives(&SVector::from_column_slice(&q), &SVector::from_column_slice(&u), |_| loads);
+        let (_, udot) = model.derivatives(
+            &SVector::from_column_slice(&q),
+            &SVector::from_column_slice(&u),
+            |_| loads,
+        );
         assert_close(udot.as_slice(), &want, &format!("{what} case {case}"));
     }
 }
@@ -146,14 +186,24 @@ fn check<const NQ: usize, const NU: usize, const NB: usize, M: KaneModel<NQ, NU,
 #[test]
 fn fixed_base_five_link_chain_matches_lagrange() {
     for omega in [0.0, 0.3] {
-        check(&FixedChain { omega, m1: 1.7 }, &fixed_tree(omega, 1.7), 1, &format!("fixed chain omega {omega}"));
+        check(
+            &FixedChain { omega, m1: 1.7 },
+            &fixed_tree(omega, 1.7),
+            1,
+            &format!("fixed chain omega {omega}"),
+        );
     }
 }
 
 #[test]
 fn floating_five_body_tree_matches_lagrange() {
     for omega in [0.0, 0.2] {
-        check(&FloatingTree { omega }, &floating_tree(omega), 2, &format!("floating tree omega {omega}"));
+        check(
+            &FloatingTree { omega },
+            &floating_tree(omega),
+            2,
+            &format!("floating tree omega {omega}"),
+        );
     }
 }
 
@@ -181,7 +231,12 @@ fn two_body_matches_lagrange() {
         omega: 0.1,
         masses: vec![100.0, 40.0],
         inertias: vec![[30.0, 35.0, 12.0], [8.0, 9.0, 4.0]],
-        links: vec![Link { parent: 0, axis: 2, s: [0.1, -0.2, 1.5], j: [0.05, 0.1, 0.8] }],
+        links: vec![Link {
+            parent: 0,
+            axis: 2,
+            s: [0.1, -0.2, 1.5],
+            j: [0.05, 0.1, 0.8],
+        }],
     };
     check(&model, &tree, 3, "two_body");
 }

@@ -33,8 +33,19 @@ fn udot_is_invariant_under_mass_scaling() {
     let mut rng = Sample::new(3);
     for _ in 0..20 {
         let e = rng.euler_parameters();
-        let q = SVector::<f64, 8>::from([e[0], e[1], e[2], e[3], rng.range(-3.0, 3.0), 10.0, -20.0, 5.0]);
-        let u = SVector::<f64, 7>::from_fn(|i, _| rng.range(-0.5, 0.5) * if i >= 4 { 10.0 } else { 1.0 });
+        let q = SVector::<f64, 8>::from([
+            e[0],
+            e[1],
+            e[2],
+            e[3],
+            rng.range(-3.0, 3.0),
+            10.0,
+            -20.0,
+            5.0,
+        ]);
+        let u = SVector::<f64, 7>::from_fn(|i, _| {
+            rng.range(-0.5, 0.5) * if i >= 4 { 10.0 } else { 1.0 }
+        });
         // Per unit mass and per unit inertia load patterns.
         let accel = [Vector3::from(rng.vec3(1e-3)), Vector3::from(rng.vec3(1e-3))];
         let alpha = [Vector3::from(rng.vec3(1e-6)), Vector3::from(rng.vec3(1e-6))];
@@ -49,6 +60,9 @@ fn udot_is_invariant_under_mass_scaling() {
         };
         let (base, scaled) = (udot(1.0), udot(37.5));
         // Scaling by 37.5 changes the rounding of every product; 1e-12 relative bounds that.
-        assert!((base - scaled).norm() <= 1e-12 * base.norm(), "{base} vs {scaled}");
+        assert!(
+            (base - scaled).norm() <= 1e-12 * base.norm(),
+            "{base} vs {scaled}"
+        );
     }
 }

@@ -58,7 +58,12 @@ fn udot_matches_eulers_equations() {
         }
         let scale = want.iter().fold(0.0f64, |s, x| s.max(x.abs()));
         for k in 0..6 {
-            assert!(close(udot[k], want[k], scale), "case {case} u{k}: {} vs {}", udot[k], want[k]);
+            assert!(
+                close(udot[k], want[k], scale),
+                "case {case} u{k}: {} vs {}",
+                udot[k],
+                want[k]
+            );
         }
 
         // Kinematic equations: MODEL.md §3 and d^a/dt delta = C_ab v - Omega a3 x delta.
@@ -68,13 +73,17 @@ fn udot_matches_eulers_equations() {
             0.5 * (-w[0] * e[1] + w[1] * e[0] + w[2] * e[3]),
             -0.5 * (w[0] * e[0] + w[1] * e[1] + w[2] * e[2]),
         ];
-        let cv: [f64; 3] = std::array::from_fn(|r| c[r][0] * v[0] + c[r][1] * v[1] + c[r][2] * v[2]);
+        let cv: [f64; 3] =
+            std::array::from_fn(|r| c[r][0] * v[0] + c[r][1] * v[1] + c[r][2] * v[2]);
         let g_rate = [cv[0] + body.omega * g[1], cv[1] - body.omega * g[0], cv[2]];
         for k in 0..4 {
             assert!(close(qdot[k], e_rate[k], 1.0), "case {case} e{k}");
         }
         for k in 0..3 {
-            assert!(close(qdot[4 + k], g_rate[k], 1.0 + g_rate[k].abs()), "case {case} g{k}");
+            assert!(
+                close(qdot[4 + k], g_rate[k], 1.0 + g_rate[k].abs()),
+                "case {case} g{k}"
+            );
         }
     }
 }
@@ -82,15 +91,27 @@ fn udot_matches_eulers_equations() {
 #[test]
 fn mass_matrix_and_forcing_are_the_split_of_udot() {
     let mut rng = Sample::new(5);
-    let body = RigidBody { omega: 2.66e-6, m: 100.0, i1: 7.083, i2: 11.333, i3: 12.417 };
+    let body = RigidBody {
+        omega: 2.66e-6,
+        m: 100.0,
+        i1: 7.083,
+        i2: 11.333,
+        i3: 12.417,
+    };
     let e = rng.euler_parameters();
     let q = SVector::<f64, 7>::from([e[0], e[1], e[2], e[3], 1.0, 2.0, 3.0]);
     let u = SVector::<f64, 6>::from([0.1, -0.2, 0.05, 1.0, 0.0, -1.0]);
-    let loads = Loads { force: [Vector3::new(1.0, 2.0, 3.0)], torque: [Vector3::new(0.1, 0.0, -0.1)] };
+    let loads = Loads {
+        force: [Vector3::new(1.0, 2.0, 3.0)],
+        torque: [Vector3::new(0.1, 0.0, -0.1)],
+    };
     let a = body.mass_matrix(&q);
     let w = body.forcing(&q, &u, &loads);
     let (_, udot) = body.derivatives(&q, &u, |_| loads);
     let residual = a * udot - w;
     assert!(residual.norm() <= TOL * w.norm(), "A u' - w = {residual}");
-    assert!((a - a.transpose()).norm() == 0.0, "A is symmetric by construction");
+    assert!(
+        (a - a.transpose()).norm() == 0.0,
+        "A is symmetric by construction"
+    );
 }

@@ -29,7 +29,12 @@ fn spacecraft(omega: f64) -> TwoBody {
     }
 }
 
-fn energy_and_momentum(model: &TwoBody, t: f64, q: &SVector<f64, 8>, u: &SVector<f64, 7>) -> (f64, Vector3<f64>) {
+fn energy_and_momentum(
+    model: &TwoBody,
+    t: f64,
+    q: &SVector<f64, 8>,
+    u: &SVector<f64, 7>,
+) -> (f64, Vector3<f64>) {
     let kin = model.kinematics(q, u);
     let mp = model.mass_properties();
     let mut energy = 0.0;
@@ -81,7 +86,10 @@ fn spinning_two_body_conserves_energy_and_angular_momentum() {
     // 300 s with a 1 rad/s rotor; RK4 at h = 5 ms has a local error ~ (h w)^5 ~ 1e-12 per step.
     for omega in [2.6617e-6, 0.05] {
         let (de, dh) = run(omega, 1.0, 5e-3, 300.0);
-        assert!(de < 1e-9 && dh < 1e-9, "omega {omega}: energy drift {de:e}, momentum drift {dh:e}");
+        assert!(
+            de < 1e-9 && dh < 1e-9,
+            "omega {omega}: energy drift {de:e}, momentum drift {dh:e}"
+        );
     }
 }
 
@@ -92,5 +100,8 @@ fn drift_is_fourth_order_truncation() {
     let (de1, dh1) = run(0.05, 10.0, 0.02, 60.0);
     let (de2, dh2) = run(0.05, 10.0, 0.01, 60.0);
     assert!(de1 > 1e-10, "coarse run is truncation-dominated: {de1:e}");
-    assert!(de1 / de2 > 10.0 && dh1 / dh2 > 10.0, "energy {de1:e} -> {de2:e}, momentum {dh1:e} -> {dh2:e}");
+    assert!(
+        de1 / de2 > 10.0 && dh1 / dh2 > 10.0,
+        "energy {de1:e} -> {de2:e}, momentum {dh1:e} -> {dh2:e}"
+    );
 }

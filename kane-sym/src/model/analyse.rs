@@ -39,14 +39,16 @@ fn is_f64(ty: &syn::Type) -> bool {
 
 /// The struct's parameter fields: every named field not marked `#[kane(skip)]`, which must be
 /// an `f64`.
-fn parameters(cx: &mut Ctxt, item: &ItemStruct) -> Vec<Ident> {
+/// Also returns the fields rejected for their type, so their uses are not reported again.
+fn parameters(cx: &mut Ctxt, item: &ItemStruct) -> (Vec<Ident>, Vec<Ident>) {
     let Fields::Named(fields) = &item.fields else {
         cx.error_spanned(
             &item.ident,
             "a #[kane_model] struct needs named f64 fields for its parameters",
         );
-        return Vec::new();
+        return (Vec::new(), Vec::new());
     };
+    let mut rejected = Vec::new();
     let mut out = Vec::new();
     for field in &fields.named {
         if is_skipped(cx, field) {
@@ -60,14 +62,17 @@ fn parameters(cx: &mut Ctxt, item: &ItemStruct) -> Vec<Ident> {
                 &field.ty,
                 format!("parameter `{name}` must be an `f64` field (mark it `#[kane(skip)]` if it is not a parameter)"),
             );
+            rejected.push(name);
         }
     }
-    out
+    (out, rejected)
 }
 
 /// Resolves names as they are declared, reporting clashes at their second use.
 struct Names {
     params: Vec<Ident>,
+    /// Fields already reported for not being `f64`.
+    rejected: Vec<Ident>,
     /// Every coordinate and speed name, with what it is, for clash reports.
     used: HashMap<String, &'static str>,
     q: Vec<String>,
@@ -80,6 +85,7 @@ impl Names {
             Value::Number(r, _) => Some(ValueRef::Number(*r)),
             Value::Param(name) => match self.params.iter().position(|p| p == name) {
                 Some(i) => Some(ValueRef::Param(i)),
+                None if self.rejected.contains(name) => None,
                 None => {
                     let known: Vec<String> = self.params.iter().map(|p| format!("`{p}`")).collect();
                     cx.error_spanned(
@@ -135,9 +141,10 @@ impl Names {
 
 /// Checks the declarations against the struct and builds the [`Model`].
 pub fn analyse(cx: &mut Ctxt, item: &ItemStruct, decls: Declarations) -> Option<Model> {
-    let params = parameters(cx, item);
+    let (params, rejected) = parameters(cx, item);
     let mut names = Names {
         params,
+        rejected,
         used: HashMap::new(),
         q: Vec::new(),
         u: Vec::new(),

@@ -241,7 +241,12 @@ fn axis(cx: &mut Ctxt, term: &Term) -> Option<Axis> {
         }
         other => {
             cx.error_at(other.span(), "axis must be 1, 2 or 3");
-            None
+            // Keep the construct so its other mistakes are reported too; the error above
+            // already stops the expansion.
+            Some(Axis {
+                index: 2,
+                span: other.span(),
+            })
         }
     }
 }

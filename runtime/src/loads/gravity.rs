@@ -95,7 +95,10 @@ mod tests {
         let r_o = Vector3::new(0.8369, 0.012, 0.05) * L_STAR_M;
         let primaries = [
             (Vector3::new(-MU * L_STAR_M, 0.0, 0.0), gm_earth_m3_s2()),
-            (Vector3::new((1.0 - MU) * L_STAR_M, 0.0, 0.0), gm_moon_m3_s2()),
+            (
+                Vector3::new((1.0 - MU) * L_STAR_M, 0.0, 0.0),
+                gm_moon_m3_s2(),
+            ),
         ];
         let directions = [
             Vector3::new(1.0, 0.0, 0.0),
@@ -131,6 +134,6 @@ mod tests {
         let naive = g(d + rho) - g(d);
         let want = reference_difference(gm, d, rho);
         // About 1e-5 relative: ten orders of magnitude worse than the Encke form.
-    assert!((naive - want).norm() / want.norm() > 1e-8);
+        assert!((naive - want).norm() / want.norm() > 1e-8);
     }
 }

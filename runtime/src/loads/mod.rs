@@ -32,7 +32,10 @@ impl Default for Environment {
 pub fn primaries() -> [(Vector3<f64>, f64); 2] {
     [
         (Vector3::new(-MU * L_STAR_M, 0.0, 0.0), gm_earth_m3_s2()),
-        (Vector3::new((1.0 - MU) * L_STAR_M, 0.0, 0.0), gm_moon_m3_s2()),
+        (
+            Vector3::new((1.0 - MU) * L_STAR_M, 0.0, 0.0),
+            gm_moon_m3_s2(),
+        ),
     ]
 }
 

@@ -63,7 +63,11 @@ mod tests {
     #[test]
     fn reference_normal_matches_paper_eqs_29_to_31() {
         // theta_s = 0: u_s = cos(alpha) l1 - sin(alpha) l3, and l1 . u_s = cos(alpha).
-        let r = SailReference { ac: 0.01, alpha_s: (-35.264f64).to_radians(), theta_s: 0.0 };
+        let r = SailReference {
+            ac: 0.01,
+            alpha_s: (-35.264f64).to_radians(),
+            theta_s: 0.0,
+        };
         let tau = 0.7;
         let n = r.normal(tau);
         let l1 = sunlight_direction(tau);

@@ -16,7 +16,9 @@ pub struct Args {}
 
 pub fn run(_: Args) -> Result<(), String> {
     let mut input = String::new();
-    std::io::stdin().read_to_string(&mut input).map_err(|e| format!("cannot read standard input: {e}"))?;
+    std::io::stdin()
+        .read_to_string(&mut input)
+        .map_err(|e| format!("cannot read standard input: {e}"))?;
     let output = kane_models::derivative::derivative_json(&input).map_err(|e| e.to_string())?;
     println!("{output}");
     Ok(())
