@@ -121,7 +121,7 @@ impl Builder<'_> {
         self.cross(omega, w_r)
     }
 
-    fn to_child(&mut self, frame: FrameId, parent: FrameId, v: Vec3) -> Vec3 {
+    fn child_components(&mut self, frame: FrameId, parent: FrameId, v: Vec3) -> Vec3 {
         self.frames
             .express(
                 &mut self.g,
@@ -152,7 +152,7 @@ impl Builder<'_> {
                 // omega^{n b} = Omega a_k + omega^{a b}; since a_k is fixed in a, its b-frame
                 // components change at -omega^{a b} x a_k, so the remainder of alpha^{n b} is
                 // Omega a_k x omega^{a b}.
-                let omega_b = self.to_child(frame, a, omega_na);
+                let omega_b = self.child_components(frame, a, omega_na);
                 let omega = self.add(w, omega_b);
                 let alpha = self.cross(omega_b, w);
                 // d^n/dt v = (u5', u6', u7') + omega^{n b} x v.
@@ -234,8 +234,8 @@ impl Builder<'_> {
         };
 
         // Angular velocity and angular acceleration remainder, child frame.
-        let omega_p = self.to_child(frame, parent.frame, parent.omega);
-        let alpha_p = self.to_child(frame, parent.frame, parent.alpha);
+        let omega_p = self.child_components(frame, parent.frame, parent.omega);
+        let alpha_p = self.child_components(frame, parent.frame, parent.alpha);
         let (omega, alpha) = if revolute {
             let omega = self.add(omega_p, axis_rate);
             let gyro = self.cross(omega_p, axis_rate);
@@ -260,10 +260,10 @@ impl Builder<'_> {
         }
 
         // Child center of mass, child frame.
-        let v_j_c = self.to_child(frame, parent.frame, v_j);
+        let v_j_c = self.child_components(frame, parent.frame, v_j);
         let w_j = self.cross(omega, to_child);
         let velocity = self.add(v_j_c, w_j);
-        let a_j_c = self.to_child(frame, parent.frame, a_j);
+        let a_j_c = self.child_components(frame, parent.frame, a_j);
         let al_j = self.cross(alpha, to_child);
         let cent = self.centripetal(omega, to_child);
         let accel = self.add(a_j_c, al_j);

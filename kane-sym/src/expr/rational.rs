@@ -25,6 +25,8 @@ fn gcd(mut a: i128, mut b: i128) -> i128 {
     a
 }
 
+// Exact arithmetic by name (`a.add(b)`), kept inherent so no operator import is needed.
+#[allow(clippy::should_implement_trait)]
 impl Rational {
     pub const ZERO: Rational = Rational { num: 0, den: 1 };
     pub const ONE: Rational = Rational { num: 1, den: 1 };

@@ -28,6 +28,8 @@ pub enum ReferenceDecl {
     Rotating { axis: Axis, rate: Value },
 }
 
+// Parsed once per model: the size difference between variants does not matter.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug)]
 pub enum RootDecl {
     /// Euler parameters of the root body relative to the reference frame, body-frame angular

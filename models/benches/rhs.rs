@@ -1,0 +1,84 @@
+//! ns per evaluation of the generated code: q', A, w, and the full right-hand side (A, w, the
+//! unrolled LDL^T solve and q') for rigid_body and two_body, at a generic state with loads
+//! given. `cargo bench -p kane-models --bench rhs`
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use kane_models::{RigidBody, TwoBody};
+use kane_runtime::nalgebra::{SVector, Vector3};
+use kane_runtime::{KaneModel, Loads};
+
+fn two_body() -> TwoBody {
+    TwoBody {
+        omega: 2.6617e-6,
+        m_b: 100.0,
+        m_r: 100.0,
+        ib1: 833.6,
+        ib2: 833.6,
+        ib3: 0.5,
+        ir1: 833.6,
+        ir2: 833.6,
+        ir3: 0.5,
+        s1: 0.0,
+        s2: 0.0,
+        s3: 5.0,
+        j1: 0.01,
+        j2: 0.0,
+        j3: 5.0,
+    }
+}
+
+fn bench<const NQ: usize, const NU: usize, const NB: usize, M: KaneModel<NQ, NU, NB>>(
+    c: &mut Criterion,
+    name: &str,
+    model: M,
+    q: SVector<f64, NQ>,
+    u: SVector<f64, NU>,
+) {
+    let loads = Loads::<NB> {
+        force: [Vector3::new(1e-3, -2e-3, 5e-4); NB],
+        torque: [Vector3::new(1e-6, 2e-6, -1e-6); NB],
+    };
+    let mut g = c.benchmark_group(name);
+    g.bench_function("qdot", |b| {
+        b.iter(|| black_box(&model).qdot(black_box(&q), black_box(&u)))
+    });
+    g.bench_function("mass_matrix", |b| {
+        b.iter(|| black_box(&model).mass_matrix(black_box(&q)))
+    });
+    g.bench_function("forcing", |b| {
+        b.iter(|| black_box(&model).forcing(black_box(&q), black_box(&u), black_box(&loads)))
+    });
+    g.bench_function("derivatives (A, w, solve, qdot)", |b| {
+        b.iter(|| black_box(&model).derivatives(black_box(&q), black_box(&u), |_| black_box(loads)))
+    });
+    g.finish();
+}
+
+fn benches(c: &mut Criterion) {
+    let e = [0.1, 0.2, 0.3, (1.0f64 - 0.14).sqrt()];
+    let rigid = RigidBody {
+        omega: 2.6617e-6,
+        m: 100.0,
+        i1: 7.083,
+        i2: 11.333,
+        i3: 12.417,
+    };
+    bench(
+        c,
+        "rigid_body",
+        rigid,
+        SVector::from([e[0], e[1], e[2], e[3], 10.0, -5.0, 2.0]),
+        SVector::from([1e-3, -2e-3, 3e-3, 1e-2, 2e-2, -1e-2]),
+    );
+    bench(
+        c,
+        "two_body",
+        two_body(),
+        SVector::from([e[0], e[1], e[2], e[3], 0.3, 10.0, -5.0, 2.0]),
+        SVector::from([1e-3, -2e-3, 3e-3, 10.0, 1e-2, 2e-2, -1e-2]),
+    );
+}
+
+criterion_group!(rhs, benches);
+criterion_main!(rhs);
