@@ -8,24 +8,9 @@ use kane_models::{RigidBody, TwoBody};
 use kane_runtime::nalgebra::{SVector, Vector3};
 use kane_runtime::{KaneModel, Loads};
 
+/// The paper's rods with the rotor's center of mass 1 cm off the joint axis.
 fn two_body() -> TwoBody {
-    TwoBody {
-        omega: 2.6617e-6,
-        m_b: 100.0,
-        m_r: 100.0,
-        ib1: 833.6,
-        ib2: 833.6,
-        ib3: 0.5,
-        ir1: 833.6,
-        ir2: 833.6,
-        ir3: 0.5,
-        s1: 0.0,
-        s2: 0.0,
-        s3: 5.0,
-        j1: 0.01,
-        j2: 0.0,
-        j3: 5.0,
-    }
+    TwoBody { j1: 0.01, ..TwoBody::stacked_rods(2.6617e-6) }
 }
 
 fn bench<const NQ: usize, const NU: usize, const NB: usize, M: KaneModel<NQ, NU, NB>>(

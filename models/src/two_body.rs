@@ -47,6 +47,32 @@ pub struct TwoBody {
 }
 
 impl TwoBody {
+    /// The paper's two stacked rods (Section V.II, MODEL.md §7): each 10 m long and 0.1 m in
+    /// radius, a solid cylinder of 100 kg along b3 = r3, joined end to end
+    /// (s = j = (0, 0, 5) m); `omega` is the a-frame rate (rad/s).
+    pub fn stacked_rods(omega: f64) -> TwoBody {
+        let (mass, length, radius) = (100.0, 10.0, 0.1);
+        let transverse = mass * (3.0 * radius * radius + length * length) / 12.0;
+        let axial = mass * radius * radius / 2.0;
+        TwoBody {
+            omega,
+            m_b: mass,
+            m_r: mass,
+            ib1: transverse,
+            ib2: transverse,
+            ib3: axial,
+            ir1: transverse,
+            ir2: transverse,
+            ir3: axial,
+            s1: 0.0,
+            s2: 0.0,
+            s3: length / 2.0,
+            j1: 0.0,
+            j2: 0.0,
+            j3: length / 2.0,
+        }
+    }
+
     /// Every parameter zero, to be filled in by name (e.g. from a request).
     pub fn zeroed() -> TwoBody {
         TwoBody {

@@ -8,25 +8,9 @@ use kane_runtime::nalgebra::{Matrix3, SVector, Vector3};
 use kane_runtime::{KaneModel, Loads};
 use kane_tests::rk4;
 
+/// The paper's stacked rods with the rotor's center of mass 1 cm off the joint axis.
 fn spacecraft(omega: f64) -> TwoBody {
-    TwoBody {
-        omega,
-        m_b: 100.0,
-        m_r: 100.0,
-        ib1: 833.6,
-        ib2: 833.6,
-        ib3: 0.5,
-        ir1: 833.6,
-        ir2: 833.6,
-        ir3: 0.5,
-        s1: 0.0,
-        s2: 0.0,
-        s3: 5.0,
-        // The rotor's center of mass 1 cm off the joint axis.
-        j1: 0.01,
-        j2: 0.0,
-        j3: 5.0,
-    }
+    TwoBody { j1: 0.01, ..TwoBody::stacked_rods(omega) }
 }
 
 fn energy_and_momentum(
