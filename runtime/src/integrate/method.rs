@@ -1,0 +1,132 @@
+//! The interface between the step-size driver and an embedded Runge-Kutta pair.
+
+use super::error::RhsError;
+use super::tolerance::Tolerances;
+use nalgebra::SVector;
+
+/// A right-hand side y' = f(t, y) that counts its evaluations.
+pub trait Rhs<const N: usize> {
+    /// Evaluate f(t, y).
+    fn eval(&mut self, t: f64, y: &SVector<f64, N>) -> Result<SVector<f64, N>, RhsError>;
+    /// Number of evaluations so far.
+    fn evaluations(&self) -> usize;
+}
+
+/// A plain closure `FnMut(t, &y) -> y'` as a [`Rhs`].
+pub struct Plain<F> {
+    f: F,
+    count: usize,
+}
+
+/// A fallible closure `FnMut(t, &y) -> Result<y', RhsError>` as a [`Rhs`].
+pub struct Fallible<F> {
+    f: F,
+    count: usize,
+}
+
+impl<F> Plain<F> {
+    /// Wrap a closure.
+    pub fn new(f: F) -> Self {
+        Self { f, count: 0 }
+    }
+}
+
+impl<F> Fallible<F> {
+    /// Wrap a closure.
+    pub fn new(f: F) -> Self {
+        Self { f, count: 0 }
+    }
+}
+
+impl<const N: usize, F> Rhs<N> for Plain<F>
+where
+    F: FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
+{
+    #[inline]
+    fn eval(&mut self, t: f64, y: &SVector<f64, N>) -> Result<SVector<f64, N>, RhsError> {
+        self.count += 1;
+        Ok((self.f)(t, y))
+    }
+    fn evaluations(&self) -> usize {
+        self.count
+    }
+}
+
+impl<const N: usize, F> Rhs<N> for Fallible<F>
+where
+    F: FnMut(f64, &SVector<f64, N>) -> Result<SVector<f64, N>, RhsError>,
+{
+    #[inline]
+    fn eval(&mut self, t: f64, y: &SVector<f64, N>) -> Result<SVector<f64, N>, RhsError> {
+        self.count += 1;
+        (self.f)(t, y)
+    }
+    fn evaluations(&self) -> usize {
+        self.count
+    }
+}
+
+/// A continuous extension of one accepted step, valid on `[t_start, t_end]` (or the reverse
+/// interval when integrating backwards).
+pub trait DenseOutput<const N: usize> {
+    /// Time at the start of the step.
+    fn t_start(&self) -> f64;
+    /// Time at the end of the step.
+    fn t_end(&self) -> f64;
+    /// The interpolated state at `t` (meant for `t` inside the step; extrapolates outside).
+    fn eval(&self, t: f64) -> SVector<f64, N>;
+}
+
+/// The result of one trial step.
+pub struct Trial<const N: usize> {
+    /// Proposed state at t + h.
+    pub y_new: SVector<f64, N>,
+    /// f(t + h, y_new) (first-same-as-last stage).
+    pub f_new: SVector<f64, N>,
+    /// Scaled error norm: the step is acceptable when it is at most 1.
+    pub err: f64,
+}
+
+/// An embedded explicit Runge-Kutta pair with a continuous extension.
+///
+/// Implementations keep their stage vectors inside `self`, so a step allocates nothing.
+pub trait Method<const N: usize>: Default {
+    /// The continuous extension of an accepted step.
+    type Dense: DenseOutput<N> + Clone;
+    /// Exponent of the error in the step-size update, including the Lund stabilisation
+    /// correction (Hairer's EXPO1).
+    const ERROR_EXPONENT: f64;
+    /// Lund stabilisation factor (Hairer's BETA).
+    const BETA: f64;
+    /// Smallest allowed ratio h_new / h (Hairer's FAC1).
+    const FAC_MIN: f64;
+    /// Largest allowed ratio h_new / h (Hairer's FAC2).
+    const FAC_MAX: f64;
+    /// Order used by the initial step guess (Hairer's IORD).
+    const ORDER: i32;
+
+    /// Take one trial step of size `h` from `(t, y)` where `f0 = f(t, y)`.
+    fn trial<R: Rhs<N>>(
+        &mut self,
+        rhs: &mut R,
+        t: f64,
+        y: &SVector<f64, N>,
+        f0: &SVector<f64, N>,
+        h: f64,
+        tol: &Tolerances<N>,
+    ) -> Result<Trial<N>, RhsError>;
+
+    /// The continuous extension of the last trial step, which must have been accepted.
+    /// `y_new`, `f_new` are that trial's results. May evaluate the right-hand side.
+    #[allow(clippy::too_many_arguments)]
+    fn dense<R: Rhs<N>>(
+        &mut self,
+        rhs: &mut R,
+        t: f64,
+        y: &SVector<f64, N>,
+        f0: &SVector<f64, N>,
+        h: f64,
+        y_new: &SVector<f64, N>,
+        f_new: &SVector<f64, N>,
+    ) -> Result<Self::Dense, RhsError>;
+}
