@@ -7,6 +7,9 @@
 //! the 5th- and 3rd-order embedded solutions as in `dop853.f`:
 //! err = |h| |e5|^2 / sqrt(n (|e5|^2 + 0.01 |e3|^2)).
 
+// The tables keep the digits exactly as published in dop853.f.
+#![allow(clippy::excessive_precision)]
+
 use super::error::RhsError;
 use super::method::{DenseOutput, Method, Rhs, Trial};
 use super::tolerance::Tolerances;
@@ -250,8 +253,8 @@ impl<const N: usize> DenseOutput<N> for Dop853Dense<N> {
         let s = (t - self.t0) / self.h;
         let s1 = 1.0 - s;
         let r = &self.r;
-        let par = &r[4] + (&r[5] + (&r[6] + &r[7] * s) * s1) * s;
-        &r[0] + (&r[1] + (&r[2] + (&r[3] + par * s1) * s) * s1) * s
+        let par = r[4] + (r[5] + (r[6] + r[7] * s) * s1) * s;
+        r[0] + (r[1] + (r[2] + (r[3] + par * s1) * s) * s1) * s
     }
 }
 
@@ -273,9 +276,9 @@ impl<const N: usize> Method<N> for Dop853<N> {
         tol: &Tolerances<N>,
     ) -> Result<Trial<N>, RhsError> {
         self.k[0] = *f0;
-        for s in 1..STAGES {
+        for (s, c) in C.iter().enumerate().take(STAGES).skip(1) {
             let ys = self.stage_state(s, y, h);
-            self.k[s] = rhs.eval(t + C[s] * h, &ys)?;
+            self.k[s] = rhs.eval(t + c * h, &ys)?;
         }
         let y_new = self.stage_state(STAGES, y, h);
         let f_new = rhs.eval(t + h, &y_new)?;
@@ -312,9 +315,9 @@ impl<const N: usize> Method<N> for Dop853<N> {
     ) -> Result<Dop853Dense<N>, RhsError> {
         self.k[0] = *f0;
         self.k[STAGES] = *f_new;
-        for s in STAGES + 1..STAGES_DENSE {
+        for (s, c) in C.iter().enumerate().skip(STAGES + 1) {
             let ys = self.stage_state(s, y, h);
-            self.k[s] = rhs.eval(t + C[s] * h, &ys)?;
+            self.k[s] = rhs.eval(t + c * h, &ys)?;
         }
         let dy = y_new - y;
         let bspl = f0 * h - dy;

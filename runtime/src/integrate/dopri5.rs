@@ -119,7 +119,7 @@ impl<const N: usize> DenseOutput<N> for Dopri5Dense<N> {
         let s = (t - self.t0) / self.h;
         let s1 = 1.0 - s;
         let r = &self.r;
-        &r[0] + (&r[1] + (&r[2] + (&r[3] + &r[4] * s1) * s) * s1) * s
+        r[0] + (r[1] + (r[2] + (r[3] + r[4] * s1) * s) * s1) * s
     }
 }
 

@@ -1,5 +1,8 @@
 //! Tests of the integrators on problems with known answers.
 
+// Reference values keep the digits as published by Hairer, Nørsett & Wanner.
+#![allow(clippy::excessive_precision)]
+
 use super::*;
 use nalgebra::{SVector, Vector1, Vector2, Vector4};
 
