@@ -1,1 +1,17 @@
-//! CR3BP.
+//! The circular restricted three-body problem (MODEL.md §5): dynamics, libration points,
+//! periodic reference orbits and their families, and reference trajectories.
+//!
+//! Units are nondimensional (L*, t*; see [`crate::constants`]) and the frame is the rotating
+//! frame `a` unless a name says otherwise (`_km`, `_days`).
+
+pub mod dynamics;
+pub mod forcing;
+pub mod libration;
+pub mod linear;
+pub mod variational;
+
+pub use dynamics::{Cr3bp, State};
+pub use forcing::{sunlight_direction, Forcing, Sail};
+pub use libration::{LibrationPoint, UnknownPoint};
+pub use linear::LinearModes;
+pub use variational::{Dynamics, Stm, StmAc};
