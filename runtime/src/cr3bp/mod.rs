@@ -15,3 +15,17 @@ pub use forcing::{sunlight_direction, Forcing, Sail};
 pub use libration::{LibrationPoint, UnknownPoint};
 pub use linear::LinearModes;
 pub use variational::{Dynamics, Stm, StmAc};
+pub mod continuation;
+pub mod correct;
+pub mod error;
+pub mod families;
+pub mod orbit;
+pub mod shooting;
+
+pub use error::OrbitError;
+pub use families::{
+    halo_curve, halo_member, halo_orbit, lyapunov_curve, lyapunov_orbit, member_of_size,
+    sail_curve, sail_orbit, Branch, UnknownBranch,
+};
+pub use orbit::PeriodicOrbit;
+pub use shooting::OrbitKind;

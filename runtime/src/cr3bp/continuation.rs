@@ -1,0 +1,268 @@
+//! Continuation along a one-parameter family of symmetric orbits, and root finding along it for
+//! a requested size.
+//!
+//! - pseudo-arclength (Keller): predictor along the family tangent, corrector with
+//!   (X - X_prev) . t = ds; adaptive ds;
+//! - natural parameter: one free variable stepped, the rest corrected.
+
+use super::correct::{correct, tangent, Constraint, Corrected};
+use super::error::OrbitError;
+use super::shooting::SymmetricProblem;
+use nalgebra::DVector;
+
+/// Step-length control of a continuation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepControl {
+    /// First step.
+    pub ds0: f64,
+    /// Smallest step before giving up.
+    pub ds_min: f64,
+    /// Largest step.
+    pub ds_max: f64,
+    /// Most members.
+    pub max_members: usize,
+}
+
+/// A computed stretch of a family: converged members in order, with a scalar size each.
+#[derive(Debug, Clone)]
+pub struct Curve {
+    /// The problem all members solve.
+    pub problem: SymmetricProblem,
+    /// Converged members.
+    pub members: Vec<Corrected>,
+    /// Size of each member (A_y, A_z or a_c; nondimensional).
+    pub sizes: Vec<f64>,
+    /// For natural-parameter curves, the index of the stepped variable.
+    pub parameter: Option<usize>,
+    /// Why the continuation stopped before its goal, if it did.
+    pub ended: Option<String>,
+}
+
+/// Continue from `start` with pseudo-arclength steps in the direction of `orient` until
+/// `goal(size)` is reached, the size turns back, or the step budget runs out.
+pub fn pseudo_arclength(
+    problem: &SymmetricProblem,
+    start: Corrected,
+    orient: &DVector<f64>,
+    control: &StepControl,
+    mut size: impl FnMut(&Corrected) -> Result<f64, OrbitError>,
+    mut goal: impl FnMut(&Corrected, f64) -> bool,
+) -> Result<Curve, OrbitError> {
+    let mut t = tangent(&start.shot.jacobian, orient)?;
+    let mut curve = Curve {
+        problem: *problem,
+        sizes: vec![size(&start)?],
+        members: vec![start],
+        parameter: None,
+        ended: None,
+    };
+    let mut ds = control.ds0;
+    let mut turned = 0;
+    while curve.members.len() < control.max_members {
+        let last = &curve.members[curve.members.len() - 1];
+        if goal(last, curve.sizes[curve.sizes.len() - 1]) {
+            return Ok(curve);
+        }
+        let constraint = Constraint::Arclength {
+            from: last.x.clone(),
+            tangent: t.clone(),
+            ds,
+        };
+        match correct(problem, &last.x + &t * ds, &constraint) {
+            Ok(next) => {
+                t = tangent(&next.shot.jacobian, &t)?;
+                if next.iterations <= 3 {
+                    ds = (ds * 1.5).min(control.ds_max);
+                }
+                let s = size(&next)?;
+                let prev = curve.sizes[curve.sizes.len() - 1];
+                turned = if s < prev { turned + 1 } else { 0 };
+                curve.sizes.push(s);
+                curve.members.push(next);
+                if turned >= 3 {
+                    curve.ended = Some("the family's size stopped growing".into());
+                    return Ok(curve);
+                }
+            }
+            Err(e) => {
+                ds *= 0.5;
+                if ds < control.ds_min {
+                    curve.ended = Some(format!("step length fell below {:e}: {e}", control.ds_min));
+                    return Ok(curve);
+                }
+            }
+        }
+    }
+    curve.ended = Some(format!("member budget of {} reached", control.max_members));
+    Ok(curve)
+}
+
+/// Step free variable `index` from `start` to `end` (natural-parameter continuation); the size of
+/// each member is that variable. Predictor: secant through the last two members.
+pub fn natural_parameter(
+    problem: &SymmetricProblem,
+    start: Corrected,
+    index: usize,
+    end: f64,
+    control: &StepControl,
+) -> Result<Curve, OrbitError> {
+    let dir = (end - start.x[index]).signum();
+    let mut curve = Curve {
+        problem: *problem,
+        sizes: vec![start.x[index]],
+        members: vec![start],
+        parameter: Some(index),
+        ended: None,
+    };
+    let mut ds = control.ds0;
+    while curve.members.len() < control.max_members {
+        let n = curve.members.len();
+        let last = &curve.members[n - 1].x;
+        if (end - last[index]) * dir <= 0.0 {
+            return Ok(curve);
+        }
+        let value = if (end - last[index] - dir * ds) * dir < 0.0 {
+            end
+        } else {
+            last[index] + dir * ds
+        };
+        let guess = if n >= 2 {
+            let prev = &curve.members[n - 2].x;
+            let slope = (last - prev) / (last[index] - prev[index]);
+            last + slope * (value - last[index])
+        } else {
+            let mut g = last.clone();
+            g[index] = value;
+            g
+        };
+        match correct(problem, guess, &Constraint::Fix { index, value }) {
+            Ok(next) => {
+                if next.iterations <= 3 {
+                    ds = (ds * 1.5).min(control.ds_max);
+                }
+                curve.sizes.push(value);
+                curve.members.push(next);
+            }
+            Err(e) => {
+                ds *= 0.5;
+                if ds < control.ds_min {
+                    curve.ended = Some(format!("step fell below {:e}: {e}", control.ds_min));
+                    return Ok(curve);
+                }
+            }
+        }
+    }
+    curve.ended = Some(format!("member budget of {} reached", control.max_members));
+    Ok(curve)
+}
+
+/// Most iterations of the root finding along a curve.
+const MAX_LOCATE: usize = 60;
+
+impl Curve {
+    /// The same curve measured by another size.
+    pub fn resized(
+        mut self,
+        mut size: impl FnMut(&Corrected) -> Result<f64, OrbitError>,
+    ) -> Result<Self, OrbitError> {
+        self.sizes = self
+            .members
+            .iter()
+            .map(&mut size)
+            .collect::<Result<_, _>>()?;
+        Ok(self)
+    }
+
+    /// Smallest and largest size on the curve.
+    pub fn size_range(&self) -> (f64, f64) {
+        self.sizes
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &s| {
+                (a.min(s), b.max(s))
+            })
+    }
+
+    /// The member whose size equals `target` (within `tol`), found between the first pair of
+    /// consecutive members that brackets it; `None` if no pair does.
+    pub fn locate(
+        &self,
+        target: f64,
+        tol: f64,
+        mut size: impl FnMut(&Corrected) -> Result<f64, OrbitError>,
+    ) -> Result<Option<Corrected>, OrbitError> {
+        let Some(i) = (1..self.sizes.len()).find(|&i| {
+            let (a, b) = (self.sizes[i - 1] - target, self.sizes[i] - target);
+            a * b <= 0.0
+        }) else {
+            return Ok(None);
+        };
+        let (a, b) = (&self.members[i - 1], &self.members[i]);
+        if let Some(index) = self.parameter {
+            let w = (target - self.sizes[i - 1]) / (self.sizes[i] - self.sizes[i - 1]);
+            let guess = &a.x + (&b.x - &a.x) * w;
+            let fix = Constraint::Fix {
+                index,
+                value: target,
+            };
+            return correct(&self.problem, guess, &fix).map(Some);
+        }
+        // Illinois iteration on the arclength s along the chord from a to b.
+        let chord = &b.x - &a.x;
+        let length = chord.norm();
+        let dir = chord / length;
+        let at = |s: f64| {
+            let constraint = Constraint::Arclength {
+                from: a.x.clone(),
+                tangent: dir.clone(),
+                ds: s,
+            };
+            correct(&self.problem, &a.x + &dir * s, &constraint)
+        };
+        let (mut sa, mut fa) = (0.0, self.sizes[i - 1] - target);
+        let (mut sb, mut fb) = (length, self.sizes[i] - target);
+        let mut best = if fa.abs() <= fb.abs() {
+            a.clone()
+        } else {
+            b.clone()
+        };
+        let mut best_f = fa.abs().min(fb.abs());
+        let mut side = 0i8;
+        for _ in 0..MAX_LOCATE {
+            if best_f <= tol {
+                break;
+            }
+            let s = if fb != fa {
+                (sa * fb - sb * fa) / (fb - fa)
+            } else {
+                0.5 * (sa + sb)
+            };
+            let s = if (s - sa) * (s - sb) < 0.0 {
+                s
+            } else {
+                0.5 * (sa + sb)
+            };
+            let member = at(s)?;
+            let f = size(&member)? - target;
+            if f.abs() < best_f {
+                best_f = f.abs();
+                best = member;
+            }
+            if (f > 0.0) == (fb > 0.0) {
+                sb = s;
+                fb = f;
+                if side == -1 {
+                    fa *= 0.5;
+                }
+                side = -1;
+            } else {
+                sa = s;
+                fa = f;
+                if side == 1 {
+                    fb *= 0.5;
+                }
+                side = 1;
+            }
+        }
+        Ok(Some(best))
+    }
+}

@@ -1,0 +1,104 @@
+//! Orbits against physics: closure, Jacobi drift, symmetry, linear limit, conventions.
+
+use super::*;
+
+fn km(x: f64) -> f64 {
+    x * L_STAR_KM
+}
+
+fn check_natural(o: &PeriodicOrbit) {
+    assert!(o.closure_error < 1e-10, "closure {:e}", o.closure_error);
+    assert!(o.jacobi_drift < 1e-12, "Jacobi drift {:e}", o.jacobi_drift);
+    let s = o.state0;
+    assert!(
+        s[1] == 0.0 && s[3] == 0.0 && s[5] == 0.0,
+        "not a perpendicular crossing: {s}"
+    );
+    // The other perpendicular crossing, half a period later, mirrors the first through y = 0
+    // and has the larger x.
+    let half = sweep(&o.dynamics, &s, 0.5 * o.period).unwrap().end;
+    assert!(
+        half[1].abs() < 1e-11 && half[3].abs() < 1e-11 && half[5].abs() < 1e-11,
+        "{half}"
+    );
+    assert!(
+        s[0] < half[0],
+        "x0 = {} is not the smaller crossing ({})",
+        s[0],
+        half[0]
+    );
+    // Monodromy of a periodic orbit of an autonomous Hamiltonian system: a pair at 1, det 1.
+    let det = o.monodromy.determinant();
+    assert!((det - 1.0).abs() < 1e-6 * o.stability_index, "det {det}");
+}
+
+#[test]
+fn small_lyapunov_orbit_has_the_linear_period_and_symmetry() {
+    let m = Cr3bp::default();
+    let p = LibrationPoint::L1;
+    let o = lyapunov_orbit(&m, p, 500.0).unwrap();
+    check_natural(&o);
+    let lin = LinearModes::new(&m, p).unwrap();
+    let rel = (o.period - lin.in_plane_period()).abs() / lin.in_plane_period();
+    assert!(
+        rel < 1e-3,
+        "period {} vs linear {}",
+        o.period,
+        lin.in_plane_period()
+    );
+    assert!((km(o.max_abs_y) - 500.0).abs() < 1e-6);
+    assert!(o.state0[0] < p.position(&m)[0]);
+}
+
+#[test]
+fn l2_lyapunov_orbit_of_10000_km() {
+    let m = Cr3bp::default();
+    let o = lyapunov_orbit(&m, LibrationPoint::L2, 10_000.0).unwrap();
+    check_natural(&o);
+    assert!((km(o.max_abs_y) - 10_000.0).abs() < 1e-5);
+    assert!(o.state0[0] < LibrationPoint::L2.position(&m)[0]);
+}
+
+#[test]
+fn halo_orbits_follow_the_conventions() {
+    let m = Cr3bp::default();
+    let north = halo_orbit(&m, LibrationPoint::L1, Branch::Northern, 5000.0).unwrap();
+    check_natural(&north);
+    assert!(north.state0[2] > 0.0);
+    assert!(
+        (km(north.max_abs_z) - 5000.0).abs() < 1e-5,
+        "Az {}",
+        km(north.max_abs_z)
+    );
+    let south = halo_orbit(&m, LibrationPoint::L1, Branch::Southern, 5000.0).unwrap();
+    assert_eq!(south.state0[2], -north.state0[2]);
+    assert_eq!(south.period, north.period);
+    // A periodic orbit of the mirrored state closes too.
+    let end = sweep(&south.dynamics, &south.state0, south.period)
+        .unwrap()
+        .end;
+    assert!((end - south.state0).norm() < 1e-10);
+}
+
+#[test]
+fn sail_orbit_is_periodic_with_the_sunlight_period() {
+    let m = Cr3bp::default();
+    let o = sail_orbit(&m, LibrationPoint::L2, 0.01).unwrap();
+    let t = std::f64::consts::TAU / SUNLIGHT_RATE;
+    assert!((o.period - t).abs() < 1e-15);
+    assert!(o.closure_error < 1e-7, "closure {:e}", o.closure_error);
+    assert!(o.state0[2] > 0.0, "the sail lifts the orbit north");
+}
+
+#[test]
+fn bad_requests_are_errors() {
+    let m = Cr3bp::default();
+    assert!(matches!(
+        lyapunov_orbit(&m, LibrationPoint::L4, 100.0),
+        Err(OrbitError::NotCollinear { .. })
+    ));
+    assert!(matches!(
+        sail_orbit(&m, LibrationPoint::L2, 1e-6),
+        Err(OrbitError::OutOfRange { .. })
+    ));
+}
