@@ -29,3 +29,5 @@ pub use families::{
 };
 pub use orbit::PeriodicOrbit;
 pub use shooting::OrbitKind;
+pub mod reference;
+pub use reference::{OutsideSpan, ReferenceSample, ReferenceTrajectory};
