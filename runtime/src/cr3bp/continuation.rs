@@ -97,20 +97,24 @@ pub fn pseudo_arclength(
     Ok(curve)
 }
 
-/// Step free variable `index` from `start` to `end` (natural-parameter continuation); the size of
-/// each member is that variable. Predictor: secant through the last two members.
+/// Step free variable `index` from the members `start` (at least one, in order) to `end`
+/// (natural-parameter continuation); the size of each member is that variable. Predictor: secant
+/// through the last two members.
 pub fn natural_parameter(
     problem: &SymmetricProblem,
-    start: Corrected,
+    start: Vec<Corrected>,
     index: usize,
     end: f64,
     control: &StepControl,
 ) -> Result<Curve, OrbitError> {
-    let dir = (end - start.x[index]).signum();
+    let Some(last) = start.last() else {
+        return Err(OrbitError::Continuation("no starting member".into()));
+    };
+    let dir = (end - last.x[index]).signum();
     let mut curve = Curve {
         problem: *problem,
-        sizes: vec![start.x[index]],
-        members: vec![start],
+        sizes: start.iter().map(|c| c.x[index]).collect(),
+        members: start,
         parameter: Some(index),
         ended: None,
     };
@@ -190,6 +194,9 @@ impl Curve {
         tol: f64,
         mut size: impl FnMut(&Corrected) -> Result<f64, OrbitError>,
     ) -> Result<Option<Corrected>, OrbitError> {
+        if let Some(k) = self.sizes.iter().position(|s| (s - target).abs() <= tol) {
+            return Ok(Some(self.members[k].clone()));
+        }
         let Some(i) = (1..self.sizes.len()).find(|&i| {
             let (a, b) = (self.sizes[i - 1] - target, self.sizes[i] - target);
             a * b <= 0.0

@@ -62,9 +62,9 @@ const ARCLENGTH: StepControl = StepControl {
 };
 
 const SAIL_STEPS: StepControl = StepControl {
-    ds0: 1e-3,
+    ds0: 2e-4,
     ds_min: 1e-9,
-    ds_max: 4e-3,
+    ds_max: 1e-3,
     max_members: 2000,
 };
 
@@ -165,11 +165,36 @@ pub fn halo_curve(model: &Cr3bp, point: LibrationPoint, az_max: f64) -> Result<C
 }
 
 /// The sail family about `point` (reference orientation), a_c from 1e-4 to `ac_max`.
+///
+/// The first two members (a_c = 1e-4 and 2e-4) are corrected from the linear forced response;
+/// from there a secant predictor in a_c follows the family. Small steps matter: the in-plane
+/// frequency at L2 is close to 2 W_l, so the half-period problem is nearly degenerate along the
+/// in-plane centre mode and a poor guess slides onto another (large, resonant) orbit.
 pub fn sail_curve(model: &Cr3bp, point: LibrationPoint, ac_max: f64) -> Result<Curve, OrbitError> {
     let m = modes(model, point, "sail")?;
     let problem = SymmetricProblem::new(*model, OrbitKind::Sail);
-    let ac = SAIL_AC_MIN;
-    // Forced linear response: xi = P cos(W t), eta = Q sin(W t), zeta = a_z / c2.
+    let xl = point.position(model)[0];
+    let mut seeds = Vec::new();
+    for ac in [SAIL_AC_MIN, 2.0 * SAIL_AC_MIN] {
+        let guess = problem.variables(&sail_linear_state(&problem, &m, xl, ac), 0.0, ac);
+        seeds.push(correct(
+            &problem,
+            guess,
+            &Constraint::Fix {
+                index: 3,
+                value: ac,
+            },
+        )?);
+    }
+    if ac_max <= 2.0 * SAIL_AC_MIN {
+        seeds.truncate(1);
+    }
+    natural_parameter(&problem, seeds, 3, ac_max, &SAIL_STEPS)
+}
+
+/// The linear forced response at t = 0 to the reference sail: xi = P cos(W t),
+/// eta = Q sin(W t), zeta = a_z / c2, with (P, Q) from the in-plane linear equations.
+fn sail_linear_state(problem: &SymmetricProblem, m: &LinearModes, xl: f64, ac: f64) -> State {
     let (sa, ca) = problem.sail.alpha_s.sin_cos();
     let c = ac * ca.powi(3);
     let az = -ac * ca * ca * sa;
@@ -183,18 +208,7 @@ pub fn sail_curve(model: &Cr3bp, point: LibrationPoint, ac_max: f64) -> Result<C
     let det = a11 * a22 - a12 * a21;
     let p = (c * a22 + c * a12) / det;
     let q = (-a11 * c - a21 * c) / det;
-    let xl = point.position(model)[0];
-    let s0 = State::new(xl + p, 0.0, az / m.c2, 0.0, q * w, 0.0);
-    let guess = problem.variables(&s0, 0.0, ac);
-    let start = correct(
-        &problem,
-        guess,
-        &Constraint::Fix {
-            index: 3,
-            value: ac,
-        },
-    )?;
-    natural_parameter(&problem, start, 3, ac_max, &SAIL_STEPS)
+    State::new(xl + p, 0.0, az / m.c2, 0.0, q * w, 0.0)
 }
 
 /// The size measure of a curve's members and its name for messages.

@@ -1,0 +1,247 @@
+//! `kane family`: a family of orbits between two sizes, as CSV and a PNG of its projections.
+
+use crate::error::CliError;
+use crate::orbit::positive;
+use clap::{Args, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+use kane_models::plot::{family_png, PlotOrbit};
+use kane_runtime::constants::L_STAR_KM;
+use kane_runtime::cr3bp::{
+    halo_curve, halo_member, lyapunov_curve, member_of_size, sail_curve, Branch, Cr3bp,
+    LibrationPoint, PeriodicOrbit, ReferenceTrajectory,
+};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::str::FromStr;
+use std::time::Duration;
+
+/// Which family.
+#[derive(Subcommand)]
+pub enum FamilyCommand {
+    /// Halo orbits with Az = max |z| from A to B km.
+    #[command(
+        after_help = "Example:\n  kane family halo --point L1 --branch northern --az-km 500..70000 --members 60 \\\n      --csv halo_l1.csv --plot halo_l1.png"
+    )]
+    Halo {
+        /// Libration point (L1, L2 or L3).
+        #[arg(long)]
+        point: LibrationPoint,
+        /// Branch: northern or southern.
+        #[arg(long, default_value = "northern")]
+        branch: Branch,
+        /// Range of Az in km, as A..B.
+        #[arg(long)]
+        az_km: SizeRange,
+        #[command(flatten)]
+        output: FamilyOutput,
+    },
+    /// Planar Lyapunov orbits with Ay = max |y| from A to B km.
+    #[command(
+        after_help = "Example:\n  kane family lyapunov --point L2 --ay-km 1000..30000 --members 40 \\\n      --csv lyap_l2.csv --plot lyap_l2.png"
+    )]
+    Lyapunov {
+        /// Libration point (L1, L2 or L3).
+        #[arg(long)]
+        point: LibrationPoint,
+        /// Range of Ay in km, as A..B.
+        #[arg(long)]
+        ay_km: SizeRange,
+        #[command(flatten)]
+        output: FamilyOutput,
+    },
+    /// Periodic solar-sail orbits with a_c from A to B (nondimensional).
+    #[command(
+        after_help = "Example:\n  kane family sail --point L2 --ac 0.0001..0.0894 --members 30 \\\n      --csv sail_l2.csv --plot sail_l2.png"
+    )]
+    Sail {
+        /// Libration point (L1, L2 or L3).
+        #[arg(long, default_value = "L2")]
+        point: LibrationPoint,
+        /// Range of a_c, as A..B.
+        #[arg(long)]
+        ac: SizeRange,
+        #[command(flatten)]
+        output: FamilyOutput,
+    },
+}
+
+/// Where the family goes.
+#[derive(Args)]
+pub struct FamilyOutput {
+    /// Number of members, evenly spaced in the size.
+    #[arg(long, default_value_t = 60)]
+    members: usize,
+    /// CSV file to write (stdout when neither --csv nor --plot is given).
+    #[arg(long)]
+    csv: Option<PathBuf>,
+    /// PNG file to draw.
+    #[arg(long)]
+    plot: Option<PathBuf>,
+}
+
+/// A size range `A..B`.
+#[derive(Debug, Clone, Copy)]
+pub struct SizeRange {
+    lo: f64,
+    hi: f64,
+}
+
+impl FromStr for SizeRange {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let (a, b) = s
+            .split_once("..")
+            .ok_or_else(|| format!("`{s}` is not a range A..B"))?;
+        let parse = |v: &str| {
+            v.trim()
+                .parse::<f64>()
+                .map_err(|_| format!("`{v}` in `{s}` is not a number"))
+        };
+        let (lo, hi) = (parse(a)?, parse(b)?);
+        if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && hi >= lo) {
+            return Err(format!("range `{s}` must have 0 < A <= B"));
+        }
+        Ok(Self { lo, hi })
+    }
+}
+
+impl SizeRange {
+    fn targets(&self, n: usize) -> Vec<f64> {
+        if n == 1 {
+            return vec![self.lo];
+        }
+        (0..n)
+            .map(|i| self.lo + (self.hi - self.lo) * i as f64 / (n - 1) as f64)
+            .collect()
+    }
+}
+
+/// Run `kane family ...`.
+pub fn run(cmd: FamilyCommand) -> Result<(), CliError> {
+    let model = Cr3bp::default();
+    let spinner = ProgressBar::new_spinner().with_message("continuing the family");
+    spinner.enable_steady_tick(Duration::from_millis(120));
+    let (curve, point, range, output, branch, label, unit) = match cmd {
+        FamilyCommand::Halo {
+            point,
+            branch,
+            az_km,
+            output,
+        } => {
+            let curve = halo_curve(&model, point, az_km.hi / L_STAR_KM)?;
+            (
+                curve,
+                point,
+                az_km,
+                output,
+                Some(branch),
+                "Az (km)",
+                L_STAR_KM,
+            )
+        }
+        FamilyCommand::Lyapunov {
+            point,
+            ay_km,
+            output,
+        } => {
+            let curve = lyapunov_curve(&model, point, ay_km.hi / L_STAR_KM)?;
+            (curve, point, ay_km, output, None, "Ay (km)", L_STAR_KM)
+        }
+        FamilyCommand::Sail { point, ac, output } => {
+            positive("ac", ac.lo)?;
+            let curve = sail_curve(&model, point, ac.hi)?;
+            (curve, point, ac, output, None, "a_c", 1.0)
+        }
+    };
+    spinner.finish_and_clear();
+    if output.members == 0 {
+        return Err(CliError::Argument("--members must be at least 1".into()));
+    }
+    let targets = range.targets(output.members);
+    let bar = ProgressBar::new(targets.len() as u64).with_style(
+        ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} ({eta})")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar.set_message("correcting members");
+    let mut orbits = Vec::with_capacity(targets.len());
+    for &t in &targets {
+        let orbit = match branch {
+            Some(b) => halo_member(&curve, point, b, t / unit)?,
+            None => member_of_size(&curve, point, t / unit)?,
+        };
+        orbits.push((t, orbit));
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    let csv = family_csv(&orbits, label);
+    match (&output.csv, &output.plot) {
+        (None, None) => print!("{csv}"),
+        (Some(path), _) => std::fs::write(path, csv).map_err(|source| CliError::Io {
+            path: path.display().to_string(),
+            source,
+        })?,
+        _ => {}
+    }
+    if let Some(path) = &output.plot {
+        plot(path, point, label, &orbits)?;
+    }
+    Ok(())
+}
+
+fn family_csv(orbits: &[(f64, PeriodicOrbit)], label: &str) -> String {
+    let mut out = format!(
+        "member,{label},x0,y0,z0,vx0,vy0,vz0,period,period_days,jacobi,stability_index,ay_km,az_km,ac,closure_error\n"
+    );
+    for (i, (size, o)) in orbits.iter().enumerate() {
+        let s = o.state0;
+        let _ = writeln!(
+            out,
+            "{i},{size},{},{},{},{},{},{},{},{},{},{},{},{},{},{:e}",
+            s[0],
+            s[1],
+            s[2],
+            s[3],
+            s[4],
+            s[5],
+            o.period,
+            o.period_days(),
+            o.jacobi,
+            o.stability_index,
+            o.max_abs_y * L_STAR_KM,
+            o.max_abs_z * L_STAR_KM,
+            o.ac,
+            o.closure_error
+        );
+    }
+    out
+}
+
+/// Points per orbit in the figure.
+const PLOT_POINTS: usize = 400;
+
+fn plot(
+    path: &Path,
+    point: LibrationPoint,
+    label: &str,
+    orbits: &[(f64, PeriodicOrbit)],
+) -> Result<(), CliError> {
+    let mut drawn = Vec::with_capacity(orbits.len());
+    for (size, o) in orbits {
+        let reference = ReferenceTrajectory::periodic(o).map_err(CliError::Orbit)?;
+        let points = (0..=PLOT_POINTS)
+            .filter_map(|k| {
+                reference
+                    .state(o.period * k as f64 / PLOT_POINTS as f64)
+                    .ok()
+            })
+            .map(|s| [s[0] * L_STAR_KM, s[1] * L_STAR_KM, s[2] * L_STAR_KM])
+            .collect();
+        drawn.push(PlotOrbit {
+            parameter: *size,
+            points,
+        });
+    }
+    let kind = format!("{:?}", orbits[0].1.kind);
+    let title = format!("{kind} family about Earth-Moon {point} (rotating frame)");
+    Ok(family_png(path, &title, label, &drawn)?)
+}

@@ -1,0 +1,111 @@
+//! `kane orbit`: one periodic orbit of the requested size.
+
+use crate::error::CliError;
+use crate::report::{orbit_json, orbit_table};
+use clap::{Args, Subcommand};
+use kane_runtime::cr3bp::{halo_orbit, lyapunov_orbit, sail_orbit, Branch, Cr3bp, LibrationPoint};
+
+/// Which orbit.
+#[derive(Subcommand)]
+pub enum OrbitCommand {
+    /// A halo orbit of given out-of-plane amplitude Az = max |z|.
+    #[command(
+        after_help = "Example:\n  kane orbit halo --point L1 --branch northern --az-km 5000 --json"
+    )]
+    Halo {
+        /// Libration point (L1, L2 or L3).
+        #[arg(long)]
+        point: LibrationPoint,
+        /// Branch: northern (z > 0 at the smaller-x crossing) or southern.
+        #[arg(long, default_value = "northern")]
+        branch: Branch,
+        /// Az = max |z| in km.
+        #[arg(long)]
+        az_km: f64,
+        #[command(flatten)]
+        output: Output,
+    },
+    /// A planar Lyapunov orbit of given amplitude Ay = max |y|.
+    #[command(after_help = "Example:\n  kane orbit lyapunov --point L2 --ay-km 10000 --json")]
+    Lyapunov {
+        /// Libration point (L1, L2 or L3).
+        #[arg(long)]
+        point: LibrationPoint,
+        /// Ay = max |y| in km.
+        #[arg(long)]
+        ay_km: f64,
+        #[command(flatten)]
+        output: Output,
+    },
+    /// A periodic solar-sail orbit (alpha_s = -35.264 deg, theta_s = 0, period 2 pi / W_l).
+    #[command(after_help = "Example:\n  kane orbit sail --point L2 --ac 0.01 --json")]
+    Sail {
+        /// Libration point (L1, L2 or L3).
+        #[arg(long, default_value = "L2")]
+        point: LibrationPoint,
+        /// Characteristic acceleration a_c (nondimensional, at least 1e-4).
+        #[arg(long)]
+        ac: f64,
+        #[command(flatten)]
+        output: Output,
+    },
+}
+
+/// Output format.
+#[derive(Args)]
+pub struct Output {
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+/// A size argument must be a positive finite number.
+pub fn positive(name: &str, v: f64) -> Result<f64, CliError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(CliError::Argument(format!(
+            "--{name} must be a positive number, got {v}"
+        )))
+    }
+}
+
+/// Run `kane orbit ...`.
+pub fn run(cmd: OrbitCommand) -> Result<(), CliError> {
+    let model = Cr3bp::default();
+    let (orbit, branch, output) = match cmd {
+        OrbitCommand::Halo {
+            point,
+            branch,
+            az_km,
+            output,
+        } => {
+            let o = halo_orbit(&model, point, branch, positive("az-km", az_km)?)?;
+            let name = match branch {
+                Branch::Northern => "northern",
+                Branch::Southern => "southern",
+            };
+            (o, Some(name), output)
+        }
+        OrbitCommand::Lyapunov {
+            point,
+            ay_km,
+            output,
+        } => (
+            lyapunov_orbit(&model, point, positive("ay-km", ay_km)?)?,
+            None,
+            output,
+        ),
+        OrbitCommand::Sail { point, ac, output } => (
+            sail_orbit(&model, point, positive("ac", ac)?)?,
+            None,
+            output,
+        ),
+    };
+    if output.json {
+        println!("{}", serde_json::to_string(&orbit_json(&orbit, branch))?);
+    } else {
+        print!("{}", orbit_table(&orbit));
+    }
+    Ok(())
+}
