@@ -31,7 +31,8 @@ fn halo_family(c: &mut Criterion) {
     group.sample_size(10);
     group.bench_function("100-member L1 halo family with monodromy", |b| {
         b.iter(|| {
-            let curve = halo_curve(&model, LibrationPoint::L1, 70_000.0 / L_STAR_KM).expect("family");
+            let curve =
+                halo_curve(&model, LibrationPoint::L1, 70_000.0 / L_STAR_KM).expect("family");
             (0..100)
                 .map(|i| {
                     let az = (500.0 + (70_000.0 - 500.0) * i as f64 / 99.0) / L_STAR_KM;

@@ -102,3 +102,15 @@ fn bad_requests_are_errors() {
         Err(OrbitError::OutOfRange { .. })
     ));
 }
+
+#[test]
+fn l1_northern_family_reaches_every_paper_size() {
+    let m = Cr3bp::default();
+    let curve = halo_curve(&m, LibrationPoint::L1, 70_000.0 / L_STAR_KM).unwrap();
+    for az in [500.0, 1000.0, 5000.0, 10_000.0, 50_000.0, 70_000.0] {
+        let o = halo_member(&curve, LibrationPoint::L1, Branch::Northern, az / L_STAR_KM).unwrap();
+        check_natural(&o);
+        assert!(o.state0[2] > 0.0);
+        assert!((km(o.max_abs_z) - az).abs() < 1e-5 * az.max(1.0), "Az {}", km(o.max_abs_z));
+    }
+}
