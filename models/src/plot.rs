@@ -64,8 +64,8 @@ fn bounds(orbits: &[PlotOrbit], k: usize) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-/// Draw the three projections (x-y, x-z, y-z) of `orbits` and a color bar for the parameter
-/// into the PNG `path`.
+/// Draw the three projections (x-y, x-z, y-z) of `orbits` (x-y alone for a planar family) and a
+/// color bar for the parameter into the PNG `path`.
 pub fn family_png(
     path: &Path,
     title: &str,
@@ -98,13 +98,19 @@ pub fn family_png(
         .titled(title, ("sans-serif", 26))
         .map_err(|e| err(e.to_string()))?;
     let (plots, bar) = root.split_horizontally(1380);
-    let panels = plots.split_evenly((1, 3));
-    let views = [
+    let all_views = [
         (0, 1, "x (km)", "y (km)"),
         (0, 2, "x (km)", "z (km)"),
         (1, 2, "y (km)", "z (km)"),
     ];
-    for (area, (i, j, xl, yl)) in panels.iter().zip(views) {
+    // A planar family has nothing to show out of the plane: draw x-y only.
+    let (zlo, zhi) = bounds(orbits, 2);
+    let (panels, views) = if zhi - zlo <= 1.1 {
+        (vec![plots.margin(0, 0, 345, 345)], &all_views[..1])
+    } else {
+        (plots.split_evenly((1, 3)), &all_views[..])
+    };
+    for (area, &(i, j, xl, yl)) in panels.iter().zip(views) {
         let (x0, x1) = bounds(orbits, i);
         let (y0, y1) = bounds(orbits, j);
         let mut chart = ChartBuilder::on(area)

@@ -152,7 +152,7 @@ impl PeriodicOrbit {
         let s = Matrix6::from_diagonal(&State::new(1.0, 1.0, -1.0, 1.0, 1.0, -1.0));
         let mut out = self.clone();
         out.state0[2] = -self.state0[2];
-        out.state0[5] = -self.state0[5];
+        out.state0[5] = -self.state0[5] + 0.0; // + 0.0: no negative zero
         out.monodromy = s * self.monodromy * s;
         out
     }

@@ -111,6 +111,10 @@ fn l1_northern_family_reaches_every_paper_size() {
         let o = halo_member(&curve, LibrationPoint::L1, Branch::Northern, az / L_STAR_KM).unwrap();
         check_natural(&o);
         assert!(o.state0[2] > 0.0);
-        assert!((km(o.max_abs_z) - az).abs() < 1e-5 * az.max(1.0), "Az {}", km(o.max_abs_z));
+        assert!(
+            (km(o.max_abs_z) - az).abs() < 1e-5 * az.max(1.0),
+            "Az {}",
+            km(o.max_abs_z)
+        );
     }
 }
