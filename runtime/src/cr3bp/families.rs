@@ -238,11 +238,13 @@ pub fn member_of_size(
     let Some(c) = found else {
         let (what, unit) = size_of(curve);
         let (min, max) = curve.size_range();
+        // Round away the km <-> L* round trip (1e-6 of the unit) for the message.
+        let shown = |v: f64| (v * unit * 1e6).round() / 1e6;
         return Err(OrbitError::OutOfRange {
             what,
-            requested: target * unit,
-            min: min * unit,
-            max: max * unit,
+            requested: shown(target),
+            min: shown(min),
+            max: shown(max),
         });
     };
     PeriodicOrbit::analyze(&problem, &c.x, &c.shot.end, point)

@@ -6,6 +6,7 @@ use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use kane_models::plot::{family_png, PlotOrbit};
 use kane_runtime::constants::L_STAR_KM;
+use kane_runtime::cr3bp::continuation::Curve;
 use kane_runtime::cr3bp::{
     halo_curve, halo_member, lyapunov_curve, member_of_size, sail_curve, Branch, Cr3bp,
     LibrationPoint, PeriodicOrbit, ReferenceTrajectory,
@@ -116,63 +117,102 @@ impl SizeRange {
     }
 }
 
-/// Run `kane family ...`.
-pub fn run(cmd: FamilyCommand) -> Result<(), CliError> {
-    let model = Cr3bp::default();
-    let spinner = ProgressBar::new_spinner().with_message("continuing the family");
-    spinner.enable_steady_tick(Duration::from_millis(120));
-    let (curve, point, range, output, branch, label, unit) = match cmd {
+/// A continued family and how to read it.
+struct Built {
+    curve: Curve,
+    point: LibrationPoint,
+    range: SizeRange,
+    output: FamilyOutput,
+    branch: Option<Branch>,
+    label: &'static str,
+    unit: f64,
+}
+
+/// Continue the requested family far enough for its range.
+fn build(model: &Cr3bp, cmd: FamilyCommand) -> Result<Built, CliError> {
+    Ok(match cmd {
         FamilyCommand::Halo {
             point,
             branch,
             az_km,
             output,
-        } => {
-            let curve = halo_curve(&model, point, az_km.hi / L_STAR_KM)?;
-            (
-                curve,
-                point,
-                az_km,
-                output,
-                Some(branch),
-                "Az (km)",
-                L_STAR_KM,
-            )
-        }
+        } => Built {
+            curve: halo_curve(model, point, az_km.hi / L_STAR_KM)?,
+            point,
+            range: az_km,
+            output,
+            branch: Some(branch),
+            label: "Az (km)",
+            unit: L_STAR_KM,
+        },
         FamilyCommand::Lyapunov {
             point,
             ay_km,
             output,
-        } => {
-            let curve = lyapunov_curve(&model, point, ay_km.hi / L_STAR_KM)?;
-            (curve, point, ay_km, output, None, "Ay (km)", L_STAR_KM)
-        }
-        FamilyCommand::Sail { point, ac, output } => {
-            positive("ac", ac.lo)?;
-            let curve = sail_curve(&model, point, ac.hi)?;
-            (curve, point, ac, output, None, "a_c", 1.0)
-        }
+        } => Built {
+            curve: lyapunov_curve(model, point, ay_km.hi / L_STAR_KM)?,
+            point,
+            range: ay_km,
+            output,
+            branch: None,
+            label: "Ay (km)",
+            unit: L_STAR_KM,
+        },
+        FamilyCommand::Sail { point, ac, output } => Built {
+            curve: sail_curve(model, point, positive("ac", ac.hi)?)?,
+            point,
+            range: ac,
+            output,
+            branch: None,
+            label: "a_c",
+            unit: 1.0,
+        },
+    })
+}
+
+/// Run `kane family ...`.
+pub fn run(cmd: FamilyCommand) -> Result<(), CliError> {
+    let model = Cr3bp::default();
+    let members = match &cmd {
+        FamilyCommand::Halo { output, .. }
+        | FamilyCommand::Lyapunov { output, .. }
+        | FamilyCommand::Sail { output, .. } => output.members,
     };
-    spinner.finish_and_clear();
-    if output.members == 0 {
+    if members == 0 {
         return Err(CliError::Argument("--members must be at least 1".into()));
     }
+    let spinner = ProgressBar::new_spinner().with_message("continuing the family");
+    spinner.enable_steady_tick(Duration::from_millis(120));
+    let built = build(&model, cmd);
+    spinner.finish_and_clear();
+    let Built {
+        curve,
+        point,
+        range,
+        output,
+        branch,
+        label,
+        unit,
+    } = built?;
     let targets = range.targets(output.members);
     let bar = ProgressBar::new(targets.len() as u64).with_style(
         ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} ({eta})")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     bar.set_message("correcting members");
-    let mut orbits = Vec::with_capacity(targets.len());
-    for &t in &targets {
-        let orbit = match branch {
-            Some(b) => halo_member(&curve, point, b, t / unit)?,
-            None => member_of_size(&curve, point, t / unit)?,
-        };
-        orbits.push((t, orbit));
-        bar.inc(1);
-    }
+    let orbits: Result<Vec<_>, _> = targets
+        .iter()
+        .map(|&t| {
+            let orbit = match branch {
+                Some(b) => halo_member(&curve, point, b, t / unit),
+                None => member_of_size(&curve, point, t / unit),
+            };
+            bar.inc(1);
+            orbit.map(|o| (t, o))
+        })
+        .collect();
     bar.finish_and_clear();
+    let orbits = orbits?;
     let csv = family_csv(&orbits, label);
     match (&output.csv, &output.plot) {
         (None, None) => print!("{csv}"),

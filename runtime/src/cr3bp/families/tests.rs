@@ -118,3 +118,35 @@ fn l1_northern_family_reaches_every_paper_size() {
         );
     }
 }
+
+#[test]
+fn dopri5_confirms_a_halo_and_the_sail_symmetry() {
+    use crate::integrate::{integrate, Dopri5, Options};
+    let m = Cr3bp::default();
+    // An integrator other than the correctors' DOP853 closes the orbit too.
+    let o = halo_orbit(&m, LibrationPoint::L2, Branch::Northern, 20_000.0).unwrap();
+    let opts = Options::new(1e-13, 1e-14).max_steps(1_000_000);
+    let f = |t: f64, s: &State| o.dynamics.rhs(t, s);
+    let end = integrate(Dopri5::default(), f, 0.0, o.state0, o.period, &opts)
+        .unwrap()
+        .y;
+    assert!(
+        (end - o.state0).norm() < 1e-9,
+        "DOPRI5 closure {:e}",
+        (end - o.state0).norm()
+    );
+    // A sail orbit crosses y = 0 perpendicularly again at half period.
+    let sail = sail_orbit(&m, LibrationPoint::L2, 0.03).unwrap();
+    let half = sweep(&sail.dynamics, &sail.state0, 0.5 * sail.period)
+        .unwrap()
+        .end;
+    assert!(
+        half[1].abs() < 1e-11 && half[3].abs() < 1e-11 && half[5].abs() < 1e-11,
+        "{half}"
+    );
+    assert!(
+        sail.stability_index > 1e5,
+        "near-L2 instability expected, nu = {}",
+        sail.stability_index
+    );
+}
