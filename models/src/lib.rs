@@ -1,10 +1,12 @@
-//! The paper's spacecraft as `#[kane_model]` structs.
+//! The paper's spacecraft as `#[kane_model]` structs, and what the `kane` program shows.
 //!
 //! - [`RigidBody`]: one rigid body, 6 degrees of freedom (MODEL.md `rigid_body`).
 //! - [`TwoBody`]: bus and rotor on a revolute joint, 7 degrees of freedom (`two_body`).
 //! - [`derivative`]: `kane derivative`, one model at one state (MODEL.md §6).
+//! - [`plot`]: every figure kane draws (family projections).
 
 pub mod derivative;
+pub mod plot;
 pub mod rigid_body;
 pub mod two_body;
 

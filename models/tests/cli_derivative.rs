@@ -1,5 +1,5 @@
 //! `kane derivative` end to end: good requests answer JSON, every malformed request of
-//! MODEL.md §6 is a clear error on stderr with exit code 2 (never a panic, exit 101).
+//! MODEL.md §6 is a clear error on stderr with exit code 1 (never a panic, exit 101).
 
 use std::io::Write;
 use std::process::{Command, Stdio};
@@ -111,7 +111,7 @@ fn rejects_every_malformed_request_with_a_clear_message() {
     ];
     for (input, expect) in cases {
         let (code, out, err) = run(&input);
-        assert_eq!(code, 2, "exit code for {expect}: stderr {err}");
+        assert_eq!(code, 1, "exit code for {expect}: stderr {err}");
         assert!(out.is_empty(), "nothing on stdout for {expect}");
         assert!(err.contains(expect), "stderr for {expect:?}: {err}");
     }

@@ -1,6 +1,10 @@
 //! The `kane` command-line program.
 
 mod derivative;
+mod error;
+mod family;
+mod orbit;
+mod report;
 
 use std::process::ExitCode;
 
@@ -8,7 +12,12 @@ use clap::{Parser, Subcommand};
 
 /// kane: spacecraft dynamics near the Earth-Moon libration points, derived with Kane's method.
 #[derive(Parser)]
-#[command(name = "kane", version, about)]
+#[command(
+    name = "kane",
+    version,
+    about,
+    after_help = "Example:\n  kane orbit halo --point L1 --branch northern --az-km 5000 --json"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -16,19 +25,35 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Evaluate one model at one state: q', u', A and w (JSON on stdin and stdout).
     Derivative(derivative::Args),
+    /// Compute one CR3BP periodic reference orbit (Earth-Moon).
+    #[command(
+        subcommand,
+        after_help = "Example:\n  kane orbit lyapunov --point L2 --ay-km 10000 --json"
+    )]
+    Orbit(orbit::OrbitCommand),
+    /// Compute a family of CR3BP periodic orbits, write it as CSV and plot it.
+    #[command(
+        subcommand,
+        after_help = "Example:\n  kane family halo --point L1 --az-km 500..70000 --members 60 --csv f.csv --plot f.png"
+    )]
+    Family(family::FamilyCommand),
 }
 
+/// Errors are one line on stderr and exit code 1; clap's usage errors exit with 2.
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Derivative(args) => derivative::run(args),
+        Command::Orbit(cmd) => orbit::run(cmd).map_err(|e| e.to_string()),
+        Command::Family(cmd) => family::run(cmd).map_err(|e| e.to_string()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(message) => {
             eprintln!("error: {message}");
-            ExitCode::from(2)
+            ExitCode::FAILURE
         }
     }
 }
