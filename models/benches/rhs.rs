@@ -10,7 +10,10 @@ use kane_runtime::{KaneModel, Loads};
 
 /// The paper's rods with the rotor's center of mass 1 cm off the joint axis.
 fn two_body() -> TwoBody {
-    TwoBody { j1: 0.01, ..TwoBody::stacked_rods(2.6617e-6) }
+    TwoBody {
+        j1: 0.01,
+        ..TwoBody::stacked_rods(2.6617e-6)
+    }
 }
 
 fn bench<const NQ: usize, const NU: usize, const NB: usize, M: KaneModel<NQ, NU, NB>>(

@@ -10,7 +10,10 @@ use kane_tests::rk4;
 
 /// The paper's stacked rods with the rotor's center of mass 1 cm off the joint axis.
 fn spacecraft(omega: f64) -> TwoBody {
-    TwoBody { j1: 0.01, ..TwoBody::stacked_rods(omega) }
+    TwoBody {
+        j1: 0.01,
+        ..TwoBody::stacked_rods(omega)
+    }
 }
 
 fn energy_and_momentum(
