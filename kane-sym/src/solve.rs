@@ -9,7 +9,32 @@
 use crate::expr::{Graph, Id};
 
 /// `x` with `A x = b` for a symmetric positive definite `A` (row-major, full).
+///
+/// Unknowns are eliminated in an order chosen at compile time: shallowest diagonal entry
+/// first, then fewest structural nonzeros in the row. Pivots that are parameter-only
+/// expressions (e.g. the total mass on the translational diagonal) then come first, their
+/// reciprocals leave the critical path, and the dependent chain of pivots that need the state
+/// is as short as the coupling allows.
 pub fn ldlt_solve(g: &mut Graph, a: &[Vec<Id>], b: &[Id]) -> Vec<Id> {
+    let n = b.len();
+    let depth = g.depths();
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by_key(|&i| {
+        let nonzeros = a[i].iter().filter(|&&e| !g.is_zero(e)).count();
+        (depth[a[i][i].index()], nonzeros, i)
+    });
+    let pa: Vec<Vec<Id>> = order.iter().map(|&r| order.iter().map(|&c| a[r][c]).collect()).collect();
+    let pb: Vec<Id> = order.iter().map(|&r| b[r]).collect();
+    let px = ldlt_solve_in_order(g, &pa, &pb);
+    let mut x = vec![g.zero(); n];
+    for (k, &i) in order.iter().enumerate() {
+        x[i] = px[k];
+    }
+    x
+}
+
+/// LDL^T of `A` eliminating unknowns in index order, then the two triangular solves.
+fn ldlt_solve_in_order(g: &mut Graph, a: &[Vec<Id>], b: &[Id]) -> Vec<Id> {
     let n = b.len();
     let mut l = vec![vec![g.zero(); n]; n];
     let mut d = vec![g.zero(); n];

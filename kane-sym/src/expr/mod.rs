@@ -201,7 +201,9 @@ impl Graph {
                 }
             }
         }
-        let terms: Vec<(Id, Rational)> = terms.into_iter().filter(|(_, c)| !c.is_zero()).collect();
+        terms.retain(|_, c| !c.is_zero());
+        self.collect_pythagorean(&mut terms, &mut constant);
+        let terms: Vec<(Id, Rational)> = terms.into_iter().collect();
         match terms.as_slice() {
             [] => self.num(constant),
             [(t, c)] if c.is_one() && constant.is_zero() => *t,
@@ -209,6 +211,70 @@ impl Graph {
                 terms: terms.into_boxed_slice(),
                 constant,
             }),
+        }
+    }
+
+    /// `c r cos(x)^2 + c r sin(x)^2 -> c r` for terms of a sum with equal coefficients: the
+    /// one trigonometric identity that rotations produce all the time (e.g. the squared
+    /// length of a rotated vector). Only existing nodes are looked up; nothing is expanded.
+    fn collect_pythagorean(&mut self, terms: &mut BTreeMap<Id, Rational>, constant: &mut Rational) {
+        loop {
+            let mut found = None;
+            for (&t, &c) in terms.iter() {
+                let Node::Mul(factors) = self.node(t) else {
+                    continue;
+                };
+                for (k, &(f, p)) in factors.iter().enumerate() {
+                    let Node::Cos(x) = *self.node(f) else {
+                        continue;
+                    };
+                    if p != 2 {
+                        continue;
+                    }
+                    let Some(&sin) = self.interned.get(&Node::Sin(x)) else {
+                        continue;
+                    };
+                    let mut partner: Vec<(Id, i32)> = factors.to_vec();
+                    partner[k] = (sin, 2);
+                    partner.sort();
+                    if partner.windows(2).any(|w| w[0].0 == w[1].0) {
+                        continue;
+                    }
+                    let Some(&other) = self.interned.get(&Node::Mul(partner.into_boxed_slice())) else {
+                        continue;
+                    };
+                    if terms.get(&other) == Some(&c) {
+                        let rest: Vec<(Id, i32)> =
+                            factors.iter().enumerate().filter(|&(i, _)| i != k).map(|(_, &f)| f).collect();
+                        found = Some((t, other, c, rest));
+                        break;
+                    }
+                }
+                if found.is_some() {
+                    break;
+                }
+            }
+            let Some((t, other, c, rest)) = found else {
+                return;
+            };
+            terms.remove(&t);
+            terms.remove(&other);
+            let rest = self.product(&rest);
+            match self.node(rest).clone() {
+                Node::Num(r) => *constant = constant.add(r.mul(c)),
+                Node::Add { terms: inner, constant: k } => {
+                    *constant = constant.add(k.mul(c));
+                    for &(i, ic) in inner.iter() {
+                        let e = terms.entry(i).or_insert(Rational::ZERO);
+                        *e = e.add(ic.mul(c));
+                    }
+                }
+                _ => {
+                    let e = terms.entry(rest).or_insert(Rational::ZERO);
+                    *e = e.add(c);
+                }
+            }
+            terms.retain(|_, c| !c.is_zero());
         }
     }
 
@@ -338,6 +404,20 @@ impl Graph {
             Node::Mul(factors) => factors.iter().map(|f| f.0).collect(),
             Node::Sin(x) | Node::Cos(x) | Node::Sqrt(x) => vec![*x],
         }
+    }
+
+    /// The depth of every node (leaves 0, otherwise one more than the deepest child).
+    pub fn depths(&self) -> Vec<usize> {
+        let mut depth = vec![0; self.len()];
+        for i in 0..self.len() {
+            depth[i] = self
+                .children(Id::from_index(i))
+                .iter()
+                .map(|c| depth[c.index()] + 1)
+                .max()
+                .unwrap_or(0);
+        }
+        depth
     }
 
     /// Marks every node reachable from `roots`; indexed by node id.

@@ -150,6 +150,15 @@ table! { trig_symmetries,
     "(sin (* -2 x))" => "(- (sin (* 2 x)))",
 }
 
+table! { pythagorean_identity,
+    "(+ (^ (cos q) 2) (^ (sin q) 2))" => "1",
+    "(+ (* m (^ (cos q) 2)) (* (^ (sin q) 2) m) x)" => "(+ m x)",
+    "(+ (* 3 (^ (cos q) 2) y) (* 3 y (^ (sin q) 2)))" => "(* 3 y)",
+    // Different coefficients or arguments are left alone.
+    "(+ (^ (cos q) 2) (* 2 (^ (sin q) 2)))" => "(+ (^ (cos q) 2) (* 2 (^ (sin q) 2)))",
+    "(+ (^ (cos q) 2) (^ (sin p) 2))" => "(+ (^ (cos q) 2) (^ (sin p) 2))",
+}
+
 table! { derivatives,
     "(d q (sin q))" => "(cos q)",
     "(d q (cos q))" => "(- (sin q))",
