@@ -7,7 +7,8 @@
 use std::collections::BTreeMap;
 
 use kane_runtime::constants::omega_rad_s;
-use kane_runtime::loads::{body_loads, Environment, SailEnvironment, SailReference};
+use kane_runtime::cr3bp::Sail;
+use kane_runtime::loads::{body_loads, Environment, SailEnvironment};
 use kane_runtime::nalgebra::SVector;
 use kane_runtime::KaneModel;
 use serde::{Deserialize, Serialize};
@@ -15,7 +16,7 @@ use serde::{Deserialize, Serialize};
 use crate::{RigidBody, TwoBody};
 
 /// Default reference-sail angles of MODEL.md §6 (deg).
-const DEFAULT_ALPHA_S_DEG: f64 = -35.264;
+const DEFAULT_ALPHA_S_DEG: f64 = kane_runtime::cr3bp::forcing::REFERENCE_ALPHA_S_DEG;
 const DEFAULT_THETA_S_DEG: f64 = 0.0;
 /// Largest accepted | |eps| - 1 | (MODEL.md §6).
 const EULER_NORM_TOLERANCE: f64 = 1e-6;
@@ -154,7 +155,7 @@ fn environment(spec: &Option<EnvironmentSpec>) -> Result<Environment, Error> {
         Some(s) => {
             let reference = match &s.reference {
                 None => None,
-                Some(r) => Some(SailReference {
+                Some(r) => Some(Sail {
                     ac: finite("environment.sail.reference.ac", r.ac)?,
                     alpha_s: finite(
                         "environment.sail.reference.alpha_s_deg",

@@ -9,7 +9,7 @@ use nalgebra::Vector3;
 
 use crate::constants::{gm_earth_m3_s2, gm_moon_m3_s2, t_star_s, L_STAR_M, MU};
 use crate::model::{BodyKinematics, Loads, MassProperties};
-pub use sail::{SailEnvironment, SailReference};
+pub use sail::SailEnvironment;
 
 /// Which loads act besides point-mass gravity (which always does).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -57,7 +57,7 @@ pub fn body_loads<const NB: usize>(
     let reference_sail = environment
         .sail
         .and_then(|s| s.reference)
-        .map_or(Vector3::zeros(), |r| r.acceleration_m_s2(tau));
+        .map_or(Vector3::zeros(), |r| sail::reference_acceleration_m_s2(&r, tau));
     let mut loads = Loads::zero();
     for i in 0..NB {
         let (k, mp) = (&kinematics[i], &mass[i]);
