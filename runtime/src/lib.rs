@@ -1,5 +1,7 @@
 //! Run-time side of kane.
 //!
+//! - [`attitude`]: direction cosines, Euler parameters and 3-2-1 / 3-2-3 Euler angles as
+//!   outputs (MODEL.md §3), and unwrapping of angle histories.
 //! - [`constants`]: the Earth-Moon system constants and unit conversions of MODEL.md §1.
 //! - [`model`]: the [`KaneModel`] trait every `#[kane_model]` struct implements.
 //! - [`loads`]: Encke gravity, gravity-gradient torque, the ideal sail and the sunlight frame.
@@ -7,6 +9,7 @@
 //! - [`cr3bp`]: CR3BP dynamics, libration points, periodic orbits and families, reference
 //!   trajectories.
 
+pub mod attitude;
 pub mod constants;
 pub mod cr3bp;
 pub mod integrate;
