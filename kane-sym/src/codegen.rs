@@ -474,6 +474,24 @@ pub fn generate(model: &Model, eq: &Equations) -> Generated {
         }
     };
 
+    let root_body = model.root_body;
+    let floating = match model.root {
+        crate::model::Root::Floating {
+            orientation,
+            angular,
+            linear,
+            position,
+        } => quote! {
+            ::core::option::Option::Some(#rt::FloatingRoot {
+                body: #root_body,
+                orientation: [#(#orientation),*],
+                angular: [#(#angular),*],
+                linear: [#(#linear),*],
+                position: [#(#position),*],
+            })
+        },
+        crate::model::Root::Fixed => quote!(::core::option::Option::None),
+    };
     let [oq, oa, ow, ok, od] = [
         ops.qdot,
         ops.mass_matrix,
@@ -491,6 +509,7 @@ pub fn generate(model: &Model, eq: &Equations) -> Generated {
             const BODY_NAMES: [&'static str; #nb] = [#(#body_names),*];
             const PARAMETERS: &'static [&'static str] = &[#(#params),*];
             const RATE_PARAMETER: ::core::option::Option<&'static str> = #rate;
+            const FLOATING_ROOT: ::core::option::Option<#rt::FloatingRoot> = #floating;
             const EQUATIONS: &'static str = #text;
             const OPERATIONS: #rt::Operations = #rt::Operations {
                 qdot: #oq, mass_matrix: #oa, forcing: #ow, kinematics: #ok, derivatives: #od,

@@ -183,7 +183,7 @@ fn environment(spec: &Option<EnvironmentSpec>) -> Result<Environment, Error> {
 
 /// Sets the model's parameters from the request: exactly the keys of MODEL.md §6 (every
 /// parameter field but the frame rate, which is Omega = 1/t*).
-fn configure<const NQ: usize, const NU: usize, const NB: usize, M: KaneModel<NQ, NU, NB>>(
+pub fn configure<const NQ: usize, const NU: usize, const NB: usize, M: KaneModel<NQ, NU, NB>>(
     model: &mut M,
     name: &str,
     params: &BTreeMap<String, f64>,

@@ -2,13 +2,16 @@
 //!
 //! - [`RigidBody`]: one rigid body, 6 degrees of freedom (MODEL.md `rigid_body`).
 //! - [`TwoBody`]: bus and rotor on a revolute joint, 7 degrees of freedom (`two_body`).
+//! - [`LockedTwoBody`]: the same pair welded together, 6 degrees of freedom (`locked_two_body`).
 //! - [`derivative`]: `kane derivative`, one model at one state (MODEL.md §6).
 //! - [`plot`]: every figure kane draws (family projections).
 
 pub mod derivative;
 pub mod plot;
 pub mod rigid_body;
+pub mod scenario;
+pub mod simulation;
 pub mod two_body;
 
 pub use rigid_body::RigidBody;
-pub use two_body::TwoBody;
+pub use two_body::{LockedTwoBody, TwoBody};

@@ -94,3 +94,60 @@ impl TwoBody {
         }
     }
 }
+
+/// The locked two-body spacecraft of MODEL.md §4 and §7: B and R welded together (the joint is
+/// fixed at beta = 0), so the pair is one rigid body with 6 degrees of freedom. Used for the
+/// paper's two-panel sail (Section VI.II).
+#[kane_model(
+    reference = rotating(axis = 3, rate = omega),
+    root = floating(B,
+        orientation = euler_parameters(e1, e2, e3, e4),
+        angular = [u1, u2, u3],
+        linear = [u5, u6, u7],
+        position = [g1, g2, g3]),
+    body(B, mass = m_b, inertia = diag(ib1, ib2, ib3)),
+    body(R, mass = m_r, inertia = diag(ir1, ir2, ir3)),
+    joint(weld(B -> R, at = [s1, s2, s3], to_child = [j1, j2, j3])),
+)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LockedTwoBody {
+    /// Rotation rate Omega of the a-frame relative to inertial space (rad/s).
+    pub omega: f64,
+    pub m_b: f64,
+    pub m_r: f64,
+    pub ib1: f64,
+    pub ib2: f64,
+    pub ib3: f64,
+    pub ir1: f64,
+    pub ir2: f64,
+    pub ir3: f64,
+    pub s1: f64,
+    pub s2: f64,
+    pub s3: f64,
+    pub j1: f64,
+    pub j2: f64,
+    pub j3: f64,
+}
+
+impl From<TwoBody> for LockedTwoBody {
+    /// The same bodies and joint offsets, welded.
+    fn from(t: TwoBody) -> LockedTwoBody {
+        LockedTwoBody {
+            omega: t.omega,
+            m_b: t.m_b,
+            m_r: t.m_r,
+            ib1: t.ib1,
+            ib2: t.ib2,
+            ib3: t.ib3,
+            ir1: t.ir1,
+            ir2: t.ir2,
+            ir3: t.ir3,
+            s1: t.s1,
+            s2: t.s2,
+            s3: t.s3,
+            j1: t.j1,
+            j2: t.j2,
+            j3: t.j3,
+        }
+    }
+}

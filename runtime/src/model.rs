@@ -83,6 +83,21 @@ pub struct Operations {
     pub derivatives: OpCount,
 }
 
+/// Where a floating root's coordinates and speeds sit in q and u (MODEL.md §4).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FloatingRoot {
+    /// Index of the root body (in [`KaneModel::BODY_NAMES`] order).
+    pub body: usize,
+    /// Euler parameters (e1, e2, e3, e4) of the root frame relative to a, in q.
+    pub orientation: [usize; 4],
+    /// omega^{a b} in root-frame components, in u.
+    pub angular: [usize; 3],
+    /// d^n/dt r^{B*/O} in root-frame components, in u.
+    pub linear: [usize; 3],
+    /// delta = r^{G*/O} in a components, in q.
+    pub position: [usize; 3],
+}
+
 /// A multibody model whose Kane's equations `A(q) u' = w(q, u, loads)` were derived at compile
 /// time by `#[kane_model]`. `NQ` coordinates, `NU` speeds, `NB` bodies.
 pub trait KaneModel<const NQ: usize, const NU: usize, const NB: usize> {
@@ -98,6 +113,8 @@ pub trait KaneModel<const NQ: usize, const NU: usize, const NB: usize> {
     const PARAMETERS: &'static [&'static str];
     /// The parameter that is the reference frame's rotation rate (rad/s), if it rotates.
     const RATE_PARAMETER: Option<&'static str>;
+    /// The root's layout in q and u if it floats (`None` for a root fixed in `a`).
+    const FLOATING_ROOT: Option<FloatingRoot>;
     /// The derived equations as straight-line text, with operation counts.
     const EQUATIONS: &'static str;
     const OPERATIONS: Operations;

@@ -3,8 +3,10 @@
 mod derivative;
 mod error;
 mod family;
+mod figures;
 mod orbit;
 mod report;
+mod run;
 
 use std::process::ExitCode;
 
@@ -27,6 +29,8 @@ struct Cli {
 enum Command {
     /// Evaluate one model at one state: q', u', A and w (JSON on stdin and stdout).
     Derivative(derivative::Args),
+    /// Run a coupled orbit-attitude scenario: trajectory.csv, summary.json and plots.
+    Run(run::Args),
     /// Compute one CR3BP periodic reference orbit (Earth-Moon).
     #[command(
         subcommand,
@@ -46,6 +50,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Derivative(args) => derivative::run(args),
+        Command::Run(args) => run::run(args),
         Command::Orbit(cmd) => orbit::run(cmd).map_err(|e| e.to_string()),
         Command::Family(cmd) => family::run(cmd).map_err(|e| e.to_string()),
     };

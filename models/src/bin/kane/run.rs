@@ -1,0 +1,97 @@
+//! `kane run`: one scenario file to a trajectory table, a summary and plots.
+
+use std::path::{Path, PathBuf};
+
+use indicatif::{ProgressBar, ProgressStyle};
+use kane_models::scenario::Scenario;
+use kane_models::simulation::{run_scenario, Report};
+
+/// Run a coupled orbit-attitude scenario and write its results.
+///
+/// Writes DIR/trajectory.csv (time in s and revolutions, 3-2-1 and 3-2-3 Euler angles of b
+/// relative to a in degrees, unwrapped, joint angles, delta in km, u, monitors),
+/// DIR/summary.json (final state, extremes, monitor drifts, steps, wall time) and PNG plots.
+/// Example:
+///
+///   kane run scenarios/v1_rigid_small_halos_az5000_perturbed.json --out out/v1
+#[derive(clap::Args)]
+#[command(verbatim_doc_comment)]
+pub struct Args {
+    /// The scenario file (JSON; see the README for the schema).
+    pub scenario: PathBuf,
+    /// Output directory (created if missing).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Skip the PNG plots.
+    #[arg(long)]
+    pub no_plots: bool,
+}
+
+/// Reads and checks a scenario file.
+pub fn load(path: &Path) -> Result<Scenario, String> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    Scenario::from_json(&text).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// Runs a scenario with a progress bar on stderr.
+pub fn execute(s: &Scenario, label: &str) -> Result<Report, String> {
+    let bar = ProgressBar::new(1000);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{msg:30} [{bar:40}] {percent:>3}% {elapsed_precise} eta {eta}",
+        )
+        .expect("valid template")
+        .progress_chars("=> "),
+    );
+    bar.set_message(label.to_string());
+    let mut last = 0;
+    let report = run_scenario(s, &mut |t, t_end| {
+        let k = ((t / t_end) * 1000.0) as u64;
+        if k > last {
+            last = k;
+            bar.set_position(k.min(1000));
+        }
+    });
+    bar.finish_and_clear();
+    report.map_err(|e| e.to_string())
+}
+
+/// Writes the table, the summary and (unless disabled) the plots.
+pub fn write(report: &Report, out: &Path, title: &str, plots: bool) -> Result<(), String> {
+    std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    let io = |p: PathBuf, text: String| {
+        std::fs::write(&p, text).map_err(|e| format!("cannot write {}: {e}", p.display()))
+    };
+    io(out.join("trajectory.csv"), report.csv())?;
+    io(
+        out.join("summary.json"),
+        serde_json::to_string_pretty(&report.summary).expect("summary serialises"),
+    )?;
+    if plots {
+        crate::figures::run_figures(report, out, title)?;
+    }
+    Ok(())
+}
+
+pub fn run(args: Args) -> Result<(), String> {
+    let s = load(&args.scenario)?;
+    let label = s
+        .name
+        .clone()
+        .unwrap_or_else(|| args.scenario.display().to_string());
+    let report = execute(&s, &label)?;
+    write(&report, &args.out, &label, !args.no_plots)?;
+    let sm = &report.summary;
+    println!(
+        "{label}: {} in {:.2} s wall ({} steps, {} rejected, {:.0} steps/s); max |delta| {:.3} km; results in {}",
+        sm.stop,
+        sm.wall_time_s,
+        sm.accepted_steps,
+        sm.rejected_steps,
+        sm.steps_per_second,
+        sm.max_delta_km,
+        args.out.display()
+    );
+    Ok(())
+}

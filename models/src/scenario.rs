@@ -1,0 +1,311 @@
+//! Scenario files for `kane run`: the schema (JSON, unknown keys are errors) and its checks.
+//!
+//! ```json
+//! {
+//!   "name": "rigid body, Az = 5000 km, perturbed",
+//!   "model": {"kind": "rigid_body", "params": {"m": 100, "i1": 7.083, "i2": 11.333, "i3": 12.417}},
+//!   "reference": {"kind": "halo", "point": "L1", "branch": "northern", "az_km": 5000},
+//!   "reference_mode": "integrated",
+//!   "initial": {"orientation": {"euler_321_deg": [5, 5, 5]}},
+//!   "environment": {"gravity_gradient": true},
+//!   "duration": {"revolutions": 2.5},
+//!   "tolerances": {"rtol": 1e-10},
+//!   "output": {"interval_revolutions": 0.005}
+//! }
+//! ```
+//!
+//! See the README for every key. Every problem is a [`ScenarioError`] naming the key.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    #[error("scenario file: {0}")]
+    Json(#[from] serde_json::Error),
+    #[error("scenario key `{key}`: {problem}")]
+    Key { key: String, problem: String },
+    #[error("scenario key `model.params`: {0}")]
+    Params(#[from] crate::derivative::Error),
+    #[error("reference orbit: {0}")]
+    Orbit(#[from] kane_runtime::cr3bp::OrbitError),
+    #[error(transparent)]
+    Coupled(#[from] kane_runtime::coupled::CoupledError),
+}
+
+pub fn key_error(key: &str, problem: impl Into<String>) -> ScenarioError {
+    ScenarioError::Key {
+        key: key.to_string(),
+        problem: problem.into(),
+    }
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub description: Option<String>,
+    pub model: ModelSpec,
+    pub reference: ReferenceSpec,
+    #[serde(default)]
+    pub reference_mode: ReferenceMode,
+    #[serde(default)]
+    pub initial: InitialSpec,
+    #[serde(default)]
+    pub environment: EnvironmentSpec,
+    pub duration: DurationSpec,
+    #[serde(default)]
+    pub tolerances: TolerancesSpec,
+    #[serde(default)]
+    pub output: OutputSpec,
+    #[serde(default)]
+    pub stop: StopSpec,
+}
+
+/// The spacecraft: a built-in model and its parameters (MODEL.md §6 keys, SI).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ModelSpec {
+    /// `rigid_body`, `two_body` or `locked_two_body`.
+    pub kind: String,
+    pub params: BTreeMap<String, f64>,
+}
+
+/// The reference orbit.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ReferenceSpec {
+    /// A halo orbit by libration point, branch and Az (km).
+    Halo {
+        point: String,
+        branch: String,
+        az_km: f64,
+    },
+    /// A planar Lyapunov orbit by libration point and Ay (km).
+    Lyapunov { point: String, ay_km: f64 },
+    /// A solar-sail periodic orbit by libration point and nondimensional a_c.
+    Sail { point: String, ac: f64 },
+    /// An explicit nondimensional state; `period` (nondimensional) makes it periodic.
+    State {
+        state: Vec<f64>,
+        #[serde(default)]
+        period: Option<f64>,
+    },
+}
+
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ReferenceMode {
+    /// Integrated alongside the spacecraft (the paper's way).
+    #[default]
+    Integrated,
+    /// Interpolated from the stored periodic reference trajectory.
+    Stored,
+}
+
+/// Initial state of the spacecraft relative to the a-frame and the reference point.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct InitialSpec {
+    /// Orientation of b relative to a; default aligned.
+    #[serde(default)]
+    pub orientation: OrientationSpec,
+    /// omega^{a b}; default zero.
+    #[serde(default)]
+    pub angular_velocity: AngularVelocitySpec,
+    /// Joint angle and rate (two_body only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub joint: Option<JointSpec>,
+    /// delta = r^{G*/O} in a components (km); default zero.
+    #[serde(default)]
+    pub delta_km: Option<Vec<f64>>,
+    /// d^a/dt delta in a components (m/s); default zero (G* moves with O).
+    #[serde(default)]
+    pub relative_velocity_m_s: Option<Vec<f64>>,
+}
+
+/// Exactly one of the three, or none for "aligned with a".
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct OrientationSpec {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub euler_parameters: Option<Vec<f64>>,
+    /// 3-2-1 (theta, phi, psi) in degrees, C_ab = R3 R2 R1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub euler_321_deg: Option<Vec<f64>>,
+    /// 3-2-3 (alpha, zeta, gamma) in degrees, C_ab = R3 R2 R3.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub euler_323_deg: Option<Vec<f64>>,
+}
+
+/// omega^{a b}: body-frame components, or a spin rate about one body axis; none for zero.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct AngularVelocitySpec {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub body_rad_s: Option<Vec<f64>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spin_rad_s: Option<f64>,
+    /// 1, 2 or 3 (default 3).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spin_axis: Option<u8>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct JointSpec {
+    #[serde(default)]
+    pub angle_deg: f64,
+    #[serde(default)]
+    pub rate_rad_s: f64,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct EnvironmentSpec {
+    #[serde(default = "yes")]
+    pub gravity_gradient: bool,
+    /// The spacecraft's sail (each body's first axis a sail normal).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sail: Option<SailSpec>,
+}
+
+fn yes() -> bool {
+    true
+}
+
+impl Default for EnvironmentSpec {
+    fn default() -> Self {
+        EnvironmentSpec {
+            gravity_gradient: true,
+            sail: None,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SailSpec {
+    /// Nondimensional characteristic acceleration.
+    pub ac: f64,
+}
+
+/// Exactly one of the two.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct DurationSpec {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub revolutions: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub days: Option<f64>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TolerancesSpec {
+    #[serde(default = "default_rtol")]
+    pub rtol: f64,
+    /// Reference state (nondimensional).
+    #[serde(default = "default_atol_reference")]
+    pub atol_reference: f64,
+    /// Euler parameters, joint angles (rad) and angular speeds (rad/s).
+    #[serde(default = "default_atol_attitude")]
+    pub atol_attitude: f64,
+    /// delta (m) and the root's velocity relative to O (m/s).
+    #[serde(default = "default_atol_translation")]
+    pub atol_translation: f64,
+    /// Step budget for the whole run.
+    #[serde(default = "default_max_steps")]
+    pub max_steps: usize,
+}
+
+fn default_rtol() -> f64 {
+    1e-10
+}
+fn default_atol_reference() -> f64 {
+    1e-13
+}
+fn default_atol_attitude() -> f64 {
+    1e-12
+}
+fn default_atol_translation() -> f64 {
+    1e-6
+}
+fn default_max_steps() -> usize {
+    50_000_000
+}
+
+impl Default for TolerancesSpec {
+    fn default() -> Self {
+        TolerancesSpec {
+            rtol: default_rtol(),
+            atol_reference: default_atol_reference(),
+            atol_attitude: default_atol_attitude(),
+            atol_translation: default_atol_translation(),
+            max_steps: default_max_steps(),
+        }
+    }
+}
+
+/// At most one of the two; default 1000 intervals over the run.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSpec {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub interval_revolutions: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub interval_s: Option<f64>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct StopSpec {
+    /// Stop when |delta| exceeds this (km).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_delta_km: Option<f64>,
+    /// Re-base the reference on G* when |delta| exceeds this (km); integrated reference only.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rectify_above_km: Option<f64>,
+}
+
+/// A finite number, or an error naming the key.
+pub fn finite(key: &str, x: f64) -> Result<f64, ScenarioError> {
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(key_error(key, format!("{x} is not a finite number")))
+    }
+}
+
+/// A positive finite number.
+pub fn positive(key: &str, x: f64) -> Result<f64, ScenarioError> {
+    if finite(key, x)? > 0.0 {
+        Ok(x)
+    } else {
+        Err(key_error(key, format!("must be positive, found {x}")))
+    }
+}
+
+/// A vector of `N` finite numbers.
+pub fn vector<const N: usize>(key: &str, v: &[f64]) -> Result<[f64; N], ScenarioError> {
+    let a: [f64; N] = v
+        .try_into()
+        .map_err(|_| key_error(key, format!("must have {N} numbers, found {}", v.len())))?;
+    for (i, x) in a.iter().enumerate() {
+        finite(&format!("{key}[{i}]"), *x)?;
+    }
+    Ok(a)
+}
+
+impl Scenario {
+    pub fn from_json(text: &str) -> Result<Scenario, ScenarioError> {
+        Ok(serde_json::from_str(text)?)
+    }
+
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).expect("a scenario serialises")
+    }
+}

@@ -1,0 +1,18 @@
+//! The coupled orbit-attitude simulation (MODEL.md §4, §6; paper Sections IV-V).
+//!
+//! The state is the reference state (6, nondimensional, when the reference is integrated
+//! alongside) followed by the model's q and u (SI). Time is in seconds from the reference
+//! orbit's epoch.
+//!
+//! - [`system`]: the right-hand side of one model in one environment about one reference;
+//! - [`simulate`]: DOP853 with dense output, output sampling, the |delta| stop event and
+//!   rectification;
+//! - [`monitor`]: the Euler-parameter norm, the reference's Jacobi constant and the coupled
+//!   system's Jacobi integral.
+
+pub mod monitor;
+pub mod simulate;
+pub mod system;
+
+pub use simulate::{run, RunOptions, RunResult, Sample, StopReason};
+pub use system::{CoupledError, CoupledSystem, ReferenceSource};

@@ -1,0 +1,218 @@
+//! Running the coupled system: DOP853 with the user's tolerances, outputs sampled from the dense
+//! output, a stop event on |delta|, and optional rectification (paper Section IV).
+
+use nalgebra::{SVector, Vector3};
+
+use super::system::{CoupledError, CoupledSystem, ReferenceSource};
+use crate::constants::{t_star_s, L_STAR_M};
+use crate::cr3bp::State;
+use crate::integrate::{
+    Crossing, DenseOutput, Direction, Dop853, Options, Plain, Stats, Stepper, Tolerances,
+};
+use crate::model::KaneModel;
+
+/// How to run.
+#[derive(Clone, Debug)]
+pub struct RunOptions<const NX: usize> {
+    /// Start and end time (s from the reference epoch).
+    pub t0: f64,
+    pub t_end: f64,
+    pub tolerances: Tolerances<NX>,
+    /// Times (s) at which to record the state, ascending, within [t0, t_end].
+    pub output_times: Vec<f64>,
+    /// Stop when |delta| exceeds this (m).
+    pub max_delta_m: Option<f64>,
+    /// Re-base the reference on the point-mass trajectory through G* when |delta| exceeds this
+    /// (m); needs an integrated reference.
+    pub rectify_above_m: Option<f64>,
+    /// Budget of integrator steps (accepted and rejected) for the whole run.
+    pub max_steps: usize,
+}
+
+/// The state at one output time.
+#[derive(Clone, Copy, Debug)]
+pub struct Sample<const NQ: usize, const NU: usize> {
+    /// s
+    pub t: f64,
+    /// Reference state, nondimensional.
+    pub reference: State,
+    pub q: SVector<f64, NQ>,
+    pub u: SVector<f64, NU>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum StopReason {
+    Finished,
+    /// |delta| reached the bound at `t` (s).
+    DeltaExceeded {
+        t: f64,
+        delta_m: f64,
+    },
+}
+
+#[derive(Clone, Debug)]
+pub struct RunResult<const NQ: usize, const NU: usize> {
+    pub samples: Vec<Sample<NQ, NU>>,
+    /// The state where the run ended.
+    pub last: Sample<NQ, NU>,
+    pub stop: StopReason,
+    pub stats: Stats,
+    /// Times (s) at which the reference was re-based on G*.
+    pub rectifications: Vec<f64>,
+}
+
+fn delta<const NQ: usize>(root: &crate::model::FloatingRoot, q: &SVector<f64, NQ>) -> Vector3<f64> {
+    Vector3::from_fn(|i, _| q[root.position[i]])
+}
+
+impl<M: KaneModel<NQ, NU, NB>, const NQ: usize, const NU: usize, const NB: usize>
+    CoupledSystem<M, NQ, NU, NB>
+{
+    /// Moves the reference point O onto G*: the new reference is the point-mass trajectory
+    /// through G* (position and velocity), delta becomes zero, and the root's velocity relative
+    /// to O is adjusted by the velocity of the old O relative to G* (MODEL.md §4).
+    pub fn rectify(
+        &self,
+        reference: &State,
+        q: &SVector<f64, NQ>,
+        u: &SVector<f64, NU>,
+    ) -> (State, SVector<f64, NQ>, SVector<f64, NU>) {
+        let root = &self.root;
+        let d = delta(root, q);
+        let qdot = self.model.qdot(q, u);
+        // d^a/dt delta (m/s, a components).
+        let d_rate = Vector3::from_fn(|i, _| qdot[root.position[i]]);
+        let velocity_unit = L_STAR_M / t_star_s();
+        let mut new_reference = *reference;
+        for i in 0..3 {
+            new_reference[i] += d[i] / L_STAR_M;
+            new_reference[3 + i] += d_rate[i] / velocity_unit;
+        }
+        // d^n/dt delta = d^a/dt delta + omega^{n a} x delta, then into the root's frame.
+        let omega = M::RATE_PARAMETER
+            .and_then(|p| self.model.parameter(p))
+            .unwrap_or(0.0);
+        let inertial_rate = d_rate + Vector3::new(0.0, 0.0, omega).cross(&d);
+        let dcm = self.model.kinematics(q, u)[root.body].dcm;
+        let in_root = dcm.transpose() * inertial_rate;
+        let (mut q2, mut u2) = (*q, *u);
+        for i in 0..3 {
+            q2[root.position[i]] = 0.0;
+            u2[root.linear[i]] -= in_root[i];
+        }
+        (new_reference, q2, u2)
+    }
+}
+
+/// Runs the coupled system from `y0` (layout: reference if integrated, then q, u). `progress`
+/// is called after every accepted step with the current time (s).
+pub fn run<M, const NQ: usize, const NU: usize, const NB: usize, const NX: usize>(
+    system: &CoupledSystem<M, NQ, NU, NB>,
+    y0: SVector<f64, NX>,
+    opts: &RunOptions<NX>,
+    progress: &mut dyn FnMut(f64),
+) -> Result<RunResult<NQ, NU>, CoupledError>
+where
+    M: KaneModel<NQ, NU, NB>,
+{
+    system.reference_slots::<NX>()?;
+    if opts.rectify_above_m.is_some() && matches!(system.reference, ReferenceSource::Stored(_)) {
+        return Err(CoupledError::RectifyStored);
+    }
+    let sample = |t: f64, y: &SVector<f64, NX>| -> Result<Sample<NQ, NU>, CoupledError> {
+        let (reference, q, u) = system.split(t, y)?;
+        Ok(Sample { t, reference, q, u })
+    };
+    let integrate_error = |t: f64| move |source| CoupledError::Integrate { t, source };
+    let mut samples = Vec::with_capacity(opts.output_times.len());
+    let mut next_out = 0;
+    while next_out < opts.output_times.len() && opts.output_times[next_out] <= opts.t0 {
+        samples.push(sample(opts.output_times[next_out], &y0)?);
+        next_out += 1;
+    }
+    let mut stats = Stats::default();
+    let mut rectifications = Vec::new();
+    let (mut t, mut y) = (opts.t0, y0);
+    let offset = NX - NQ - NU;
+    'segments: loop {
+        let options = Options {
+            tol: opts.tolerances,
+            h_initial: None,
+            h_max: None,
+            max_steps: opts
+                .max_steps
+                .saturating_sub(stats.accepted + stats.rejected),
+        };
+        let rhs = Plain::new(|tt: f64, yy: &SVector<f64, NX>| system.rhs(tt, yy));
+        let mut stepper = Stepper::new(Dop853::default(), rhs, t, y, opts.t_end, &options)
+            .map_err(integrate_error(t))?;
+        let bound = opts.max_delta_m;
+        let mut crossing = Crossing::new(
+            |_: f64, yy: &SVector<f64, NX>| {
+                let q = yy.fixed_rows::<NQ>(offset).into_owned();
+                delta(&system.root, &q).norm() - bound.unwrap_or(f64::INFINITY)
+            },
+            Direction::Increasing,
+        );
+        let base = stats;
+        loop {
+            let more = stepper.step().map_err(integrate_error(stepper.t()))?;
+            let s = stepper.stats();
+            stats = Stats {
+                accepted: base.accepted + s.accepted,
+                rejected: base.rejected + s.rejected,
+                evaluations: base.evaluations + s.evaluations,
+            };
+            t = stepper.t();
+            y = *stepper.y();
+            let needs_dense = bound.is_some()
+                || (next_out < opts.output_times.len() && opts.output_times[next_out] <= t);
+            if needs_dense {
+                let dense = stepper.dense().map_err(integrate_error(t))?.clone();
+                let event = if bound.is_some() {
+                    crossing.check(&dense)
+                } else {
+                    None
+                };
+                let t_stop = event.as_ref().map_or(t, |e| e.t);
+                while next_out < opts.output_times.len() && opts.output_times[next_out] <= t_stop {
+                    let to = opts.output_times[next_out];
+                    samples.push(sample(to, &dense.eval(to))?);
+                    next_out += 1;
+                }
+                if let Some(e) = event {
+                    let last = sample(e.t, &e.y)?;
+                    let delta_m = delta(&system.root, &last.q).norm();
+                    return Ok(RunResult {
+                        samples,
+                        last,
+                        stop: StopReason::DeltaExceeded { t: e.t, delta_m },
+                        stats,
+                        rectifications,
+                    });
+                }
+            }
+            progress(t);
+            if !more {
+                break 'segments;
+            }
+            if let Some(limit) = opts.rectify_above_m {
+                let (reference, q, u) = system.split(t, &y)?;
+                if delta(&system.root, &q).norm() > limit {
+                    let (r2, q2, u2) = system.rectify(&reference, &q, &u);
+                    y = system.join(&r2, &q2, &u2)?;
+                    rectifications.push(t);
+                    continue 'segments;
+                }
+            }
+        }
+    }
+    let last = sample(t, &y)?;
+    Ok(RunResult {
+        samples,
+        last,
+        stop: StopReason::Finished,
+        stats,
+        rectifications,
+    })
+}

@@ -1,0 +1,173 @@
+//! The coupled right-hand side: a generated model, its loads, and the reference it flies about.
+
+use nalgebra::SVector;
+
+use crate::constants::t_star_s;
+use crate::cr3bp::{Dynamics, Forcing, ReferenceTrajectory, State};
+use crate::loads::{body_loads, Environment, SailEnvironment};
+use crate::model::{FloatingRoot, KaneModel, MassProperties};
+
+/// Where the reference state comes from.
+#[derive(Clone)]
+pub enum ReferenceSource {
+    /// Integrated alongside the spacecraft in the first six slots of the state (the paper's way).
+    Integrated(Dynamics),
+    /// Interpolated from a stored (periodic) reference trajectory.
+    Stored(ReferenceTrajectory),
+}
+
+impl ReferenceSource {
+    pub fn dynamics(&self) -> &Dynamics {
+        match self {
+            ReferenceSource::Integrated(d) => d,
+            ReferenceSource::Stored(r) => r.dynamics(),
+        }
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum CoupledError {
+    #[error("model `{0}` has no floating root: the coupled simulation needs one")]
+    FixedRoot(&'static str),
+    #[error("the state has {found} slots; expected {q}+{u} (stored reference) or 6+{q}+{u} (integrated)")]
+    Layout { found: usize, q: usize, u: usize },
+    #[error("integration failed at t = {t} s: {source}")]
+    Integrate {
+        t: f64,
+        #[source]
+        source: crate::integrate::IntegrateError,
+    },
+    #[error("rectification needs an integrated reference (reference mode `integrated`)")]
+    RectifyStored,
+    #[error("stored reference does not cover t = {0} s")]
+    OutsideReference(f64),
+}
+
+/// One model in one environment about one reference.
+pub struct CoupledSystem<M, const NQ: usize, const NU: usize, const NB: usize> {
+    pub model: M,
+    pub mass: [MassProperties; NB],
+    pub environment: Environment,
+    pub reference: ReferenceSource,
+    pub root: FloatingRoot,
+}
+
+impl<M: KaneModel<NQ, NU, NB>, const NQ: usize, const NU: usize, const NB: usize>
+    CoupledSystem<M, NQ, NU, NB>
+{
+    /// The environment's reference sail is taken from the reference's own forcing, so the two
+    /// cannot disagree; a spacecraft without a sail about a sail reference feels minus the
+    /// reference's sail acceleration.
+    pub fn new(
+        model: M,
+        environment: Environment,
+        reference: ReferenceSource,
+    ) -> Result<Self, CoupledError> {
+        let root = M::FLOATING_ROOT.ok_or(CoupledError::FixedRoot(M::NAME))?;
+        let mut environment = environment;
+        let reference_sail = match reference.dynamics().forcing {
+            Forcing::Sail(s) => Some(s),
+            _ => None,
+        };
+        environment.sail = match (environment.sail, reference_sail) {
+            (Some(s), r) => Some(SailEnvironment { reference: r, ..s }),
+            (None, Some(r)) => Some(SailEnvironment {
+                ac: 0.0,
+                reference: Some(r),
+            }),
+            (None, None) => None,
+        };
+        let mass = model.mass_properties();
+        Ok(CoupledSystem {
+            model,
+            mass,
+            environment,
+            reference,
+            root,
+        })
+    }
+
+    /// Number of reference slots in a state of `NX` components (6 or 0).
+    pub fn reference_slots<const NX: usize>(&self) -> Result<usize, CoupledError> {
+        let slots = NX.checked_sub(NQ + NU);
+        match (slots, &self.reference) {
+            (Some(6), ReferenceSource::Integrated(_)) | (Some(0), ReferenceSource::Stored(_)) => {
+                Ok(slots.unwrap_or(0))
+            }
+            _ => Err(CoupledError::Layout {
+                found: NX,
+                q: NQ,
+                u: NU,
+            }),
+        }
+    }
+
+    /// Splits a state into (reference, q, u) at time `t` (s).
+    pub fn split<const NX: usize>(
+        &self,
+        t: f64,
+        y: &SVector<f64, NX>,
+    ) -> Result<(State, SVector<f64, NQ>, SVector<f64, NU>), CoupledError> {
+        let r = self.reference_slots::<NX>()?;
+        let reference = match &self.reference {
+            ReferenceSource::Integrated(_) => y.fixed_rows::<6>(0).into_owned(),
+            ReferenceSource::Stored(traj) => traj
+                .state(t / t_star_s())
+                .map_err(|_| CoupledError::OutsideReference(t))?,
+        };
+        Ok((
+            reference,
+            y.fixed_rows::<NQ>(r).into_owned(),
+            y.fixed_rows::<NU>(r + NQ).into_owned(),
+        ))
+    }
+
+    /// Joins (reference, q, u) into a state of `NX` components.
+    pub fn join<const NX: usize>(
+        &self,
+        reference: &State,
+        q: &SVector<f64, NQ>,
+        u: &SVector<f64, NU>,
+    ) -> Result<SVector<f64, NX>, CoupledError> {
+        let r = self.reference_slots::<NX>()?;
+        let mut y = SVector::<f64, NX>::zeros();
+        if r == 6 {
+            y.fixed_rows_mut::<6>(0).copy_from(reference);
+        }
+        y.fixed_rows_mut::<NQ>(r).copy_from(q);
+        y.fixed_rows_mut::<NU>(r + NQ).copy_from(u);
+        Ok(y)
+    }
+
+    /// The state derivative at `t` (s). The layout must have been checked with
+    /// [`Self::reference_slots`].
+    pub fn rhs<const NX: usize>(&self, t: f64, y: &SVector<f64, NX>) -> SVector<f64, NX> {
+        let mut out = SVector::<f64, NX>::zeros();
+        let r = NX - NQ - NU;
+        let reference = match &self.reference {
+            ReferenceSource::Integrated(dynamics) => {
+                let s = y.fixed_rows::<6>(0).into_owned();
+                // d/dt (s) = f(tau, s) / t*, tau = t / t*.
+                let ts = t_star_s();
+                out.fixed_rows_mut::<6>(0)
+                    .copy_from(&(dynamics.rhs(t / ts, &s) / ts));
+                s
+            }
+            ReferenceSource::Stored(traj) => match traj.state(t / t_star_s()) {
+                Ok(s) => s,
+                // A stored arc that ends early: a non-finite derivative makes the integrator
+                // report the failure instead of flying on a wrong reference.
+                Err(_) => return SVector::from_element(f64::NAN),
+            },
+        };
+        let q = y.fixed_rows::<NQ>(r).into_owned();
+        let u = y.fixed_rows::<NU>(r + NQ).into_owned();
+        let reference: [f64; 6] = reference.into();
+        let (qd, ud) = self.model.derivatives(&q, &u, |k| {
+            body_loads(t, &reference, k, &self.mass, &self.environment)
+        });
+        out.fixed_rows_mut::<NQ>(r).copy_from(&qd);
+        out.fixed_rows_mut::<NU>(r + NQ).copy_from(&ud);
+        out
+    }
+}
