@@ -23,7 +23,10 @@ pub fn ldlt_solve(g: &mut Graph, a: &[Vec<Id>], b: &[Id]) -> Vec<Id> {
         let nonzeros = a[i].iter().filter(|&&e| !g.is_zero(e)).count();
         (depth[a[i][i].index()], nonzeros, i)
     });
-    let pa: Vec<Vec<Id>> = order.iter().map(|&r| order.iter().map(|&c| a[r][c]).collect()).collect();
+    let pa: Vec<Vec<Id>> = order
+        .iter()
+        .map(|&r| order.iter().map(|&c| a[r][c]).collect())
+        .collect();
     let pb: Vec<Id> = order.iter().map(|&r| b[r]).collect();
     let px = ldlt_solve_in_order(g, &pa, &pb);
     let mut x = vec![g.zero(); n];

@@ -240,12 +240,17 @@ impl Graph {
                     if partner.windows(2).any(|w| w[0].0 == w[1].0) {
                         continue;
                     }
-                    let Some(&other) = self.interned.get(&Node::Mul(partner.into_boxed_slice())) else {
+                    let Some(&other) = self.interned.get(&Node::Mul(partner.into_boxed_slice()))
+                    else {
                         continue;
                     };
                     if terms.get(&other) == Some(&c) {
-                        let rest: Vec<(Id, i32)> =
-                            factors.iter().enumerate().filter(|&(i, _)| i != k).map(|(_, &f)| f).collect();
+                        let rest: Vec<(Id, i32)> = factors
+                            .iter()
+                            .enumerate()
+                            .filter(|&(i, _)| i != k)
+                            .map(|(_, &f)| f)
+                            .collect();
                         found = Some((t, other, c, rest));
                         break;
                     }
@@ -262,7 +267,10 @@ impl Graph {
             let rest = self.product(&rest);
             match self.node(rest).clone() {
                 Node::Num(r) => *constant = constant.add(r.mul(c)),
-                Node::Add { terms: inner, constant: k } => {
+                Node::Add {
+                    terms: inner,
+                    constant: k,
+                } => {
                     *constant = constant.add(k.mul(c));
                     for &(i, ic) in inner.iter() {
                         let e = terms.entry(i).or_insert(Rational::ZERO);

@@ -57,7 +57,9 @@ pub fn body_loads<const NB: usize>(
     let reference_sail = environment
         .sail
         .and_then(|s| s.reference)
-        .map_or(Vector3::zeros(), |r| sail::reference_acceleration_m_s2(&r, tau));
+        .map_or(Vector3::zeros(), |r| {
+            sail::reference_acceleration_m_s2(&r, tau)
+        });
     let mut loads = Loads::zero();
     for i in 0..NB {
         let (k, mp) = (&kinematics[i], &mass[i]);
