@@ -152,6 +152,10 @@ pub struct AngularVelocitySpec {
     /// 1, 2 or 3 (default 3).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub spin_axis: Option<u8>,
+    /// Add the sunlight frame's rate relative to a (-W_l/t* about a3), so a sail normal set
+    /// along a sunlight-fixed direction keeps following it (paper Section VI.II).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub track_sunlight: bool,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]

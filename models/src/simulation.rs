@@ -7,7 +7,7 @@ use kane_runtime::attitude::{
     angles_321, angles_323, dcm_from_321, dcm_from_323, dcm_from_euler_parameters,
     euler_parameters_from_dcm, Unwrapper,
 };
-use kane_runtime::constants::{omega_rad_s, t_star_s, L_STAR_KM};
+use kane_runtime::constants::{omega_rad_s, t_star_s, L_STAR_KM, SUNLIGHT_RATE};
 use kane_runtime::coupled::{
     monitor::euler_norm_error, run, CoupledSystem, ReferenceSource, RunOptions, Sample, StopReason,
 };
@@ -195,6 +195,19 @@ fn tolerances<const NQ: usize, const NU: usize, const NX: usize>(
     })
 }
 
+/// Indices of the joint coordinates in q and joint speeds in u (everything but the root's).
+fn joint_indices<const NQ: usize, const NU: usize>(
+    root: &kane_runtime::FloatingRoot,
+) -> (Vec<usize>, Vec<usize>) {
+    let q = (0..NQ)
+        .filter(|i| !root.orientation.contains(i) && !root.position.contains(i))
+        .collect();
+    let u = (0..NU)
+        .filter(|i| !root.angular.contains(i) && !root.linear.contains(i))
+        .collect();
+    (q, u)
+}
+
 /// The model's state at t = 0 from the scenario's `initial` block.
 fn initial_state<M: KaneModel<NQ, NU, NB>, const NQ: usize, const NU: usize, const NB: usize>(
     model: &M,
@@ -266,12 +279,14 @@ fn initial_state<M: KaneModel<NQ, NU, NB>, const NQ: usize, const NU: usize, con
             [0.0; 3]
         }
     };
-    let joint_q: Vec<usize> = (0..NQ)
-        .filter(|i| !root.orientation.contains(i) && !root.position.contains(i))
-        .collect();
-    let joint_u: Vec<usize> = (0..NU)
-        .filter(|i| !root.angular.contains(i) && !root.linear.contains(i))
-        .collect();
+    let c_ab = dcm_from_euler_parameters(&e);
+    let omega_ab = if w.track_sunlight {
+        let l_rate = c_ab.transpose() * Vector3::new(0.0, 0.0, -SUNLIGHT_RATE / t_star_s());
+        [0, 1, 2].map(|k| omega_ab[k] + l_rate[k])
+    } else {
+        omega_ab
+    };
+    let (joint_q, joint_u) = joint_indices::<NQ, NU>(root);
     let mut q = SVector::<f64, NQ>::zeros();
     let mut u = SVector::<f64, NU>::zeros();
     for k in 0..4 {
@@ -307,7 +322,6 @@ fn initial_state<M: KaneModel<NQ, NU, NB>, const NQ: usize, const NU: usize, con
     // g' = C_ab u_lin + (terms without u_lin): solve for the root's velocity relative to O.
     let g_rate = |qd: &SVector<f64, NQ>| Vector3::from_fn(|i, _| qd[root.position[i]]);
     let free = g_rate(&model.qdot(&q, &u));
-    let c_ab = dcm_from_euler_parameters(&e);
     let v = c_ab.transpose() * (target - free);
     for k in 0..3 {
         u[root.linear[k]] = v[k];
@@ -435,9 +449,7 @@ where
     let wall = started.elapsed().as_secs_f64();
 
     // Table.
-    let joint_q: Vec<usize> = (0..NQ)
-        .filter(|i| !root.orientation.contains(i) && !root.position.contains(i))
-        .collect();
+    let (joint_q, _) = joint_indices::<NQ, NU>(&root);
     let mut header: Vec<String> = [
         "t_s",
         "revolutions",
