@@ -1,7 +1,13 @@
-//! All plotting of kane: family figures like the paper's Figs. 3, 4, 8 and 20 (three
-//! projections of each orbit, colored by the family parameter), drawn with plotters' bitmap
-//! backend and the DejaVu Sans font shipped in `assets/fonts/` (no system libraries).
+//! All plotting of kane, drawn with plotters' bitmap backend and the DejaVu Sans font shipped in
+//! `assets/fonts/` (no system libraries):
+//!
+//! - [`family_png`]: family figures like the paper's Figs. 3, 4, 8 and 20 (three projections of
+//!   each orbit, colored by the family parameter);
+//! - [`plot_series`] and [`plot_stacked`]: time histories like the paper's Figs. 5-7 (angles
+//!   against revolutions, solid and dashed lines), in one panel or several sharing the x axis;
+//! - [`plot_orbit_projections`]: x-y, x-z and y-z projections of tracks in km (Fig. 12).
 
+use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::style::{register_font, FontStyle};
 use std::path::Path;
@@ -27,6 +33,12 @@ pub enum PlotError {
     /// Nothing to plot.
     #[error("no orbits to plot")]
     Empty,
+    /// A time-series or track plot has no finite data (the string names the plot).
+    #[error("nothing to plot in {0}: no finite points")]
+    NoData(String),
+    /// Inconsistent input, e.g. a series whose x and y differ in length.
+    #[error("{0}")]
+    Input(String),
 }
 
 /// One orbit of a family: its parameter value and points (km, rotating frame).
@@ -177,5 +189,440 @@ fn draw_color_bar<DB: DrawingBackend>(
         (left - 10, bottom + 30),
         font,
     ))?;
+    Ok(())
+}
+
+// ---------------------------------------------------------------------------------------------
+// Time series and orbit tracks.
+
+/// One curve of a time-series plot.
+///
+/// Colors are assigned by position: the k-th solid series and the k-th dashed series of a
+/// panel share the k-th palette color, so "unperturbed" (solid) and "perturbed" (dashed)
+/// versions of the same case match, in whichever order they are passed. Points where x or y
+/// is not finite break the line. An empty label leaves the series out of the legend.
+#[derive(Debug, Clone, Copy)]
+pub struct Series<'a> {
+    /// Legend text ("" for none).
+    pub label: &'a str,
+    /// Abscissae (e.g. revolutions).
+    pub x: &'a [f64],
+    /// Ordinates, as many as `x` (e.g. degrees).
+    pub y: &'a [f64],
+    /// Draw dashed (the paper's "perturbed") instead of solid.
+    pub dashed: bool,
+}
+
+/// Categorical colors (Tableau 10, with black first as in the paper).
+const PALETTE: [RGBColor; 10] = [
+    RGBColor(0, 0, 0),
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(255, 127, 14),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(23, 190, 207),
+];
+
+/// Dash and gap lengths of dashed lines, pixels.
+const DASH: (u32, u32) = (9, 6);
+
+type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
+
+/// The k-th solid and the k-th dashed series get the same color.
+fn series_colors(series: &[Series]) -> Vec<RGBColor> {
+    let (mut solid, mut dashed) = (0, 0);
+    series
+        .iter()
+        .map(|s| {
+            let k = if s.dashed { &mut dashed } else { &mut solid };
+            *k += 1;
+            PALETTE[(*k - 1) % PALETTE.len()]
+        })
+        .collect()
+}
+
+/// Smallest and largest finite value.
+fn finite_range(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
+    values
+        .filter(|v| v.is_finite())
+        .fold(None, |acc, v| match acc {
+            None => Some((v, v)),
+            Some((a, b)) => Some((a.min(v), b.max(v))),
+        })
+}
+
+/// `range` widened by 5% on each side (a flat range gets a width of its own).
+fn padded((lo, hi): (f64, f64), pad: f64) -> (f64, f64) {
+    let span = hi - lo;
+    let scale = lo.abs().max(hi.abs());
+    if span > 1e-9 * scale && span > 1e-300 {
+        (lo - pad * span, hi + pad * span)
+    } else {
+        let w = if scale > 0.0 { 0.05 * scale } else { 1.0 };
+        (lo - w, hi + w)
+    }
+}
+
+/// Tick labels with as many decimals as the span of the axis needs, and no "-0".
+fn tick_label(lo: f64, hi: f64) -> impl Fn(&f64) -> String {
+    let span = (hi - lo).abs().max(f64::MIN_POSITIVE);
+    let decimals = (1.0 - span.log10().floor()).clamp(0.0, 12.0) as usize;
+    move |v: &f64| {
+        let v = if v.abs() < 1e-9 * span { 0.0 } else { *v };
+        format!("{v:.decimals$}")
+    }
+}
+
+/// The finite stretches of a polyline.
+fn finite_runs(points: impl Iterator<Item = (f64, f64)>) -> Vec<Vec<(f64, f64)>> {
+    let mut runs = vec![Vec::new()];
+    for (x, y) in points {
+        if x.is_finite() && y.is_finite() {
+            runs.last_mut().expect("never empty").push((x, y));
+        } else if !runs.last().expect("never empty").is_empty() {
+            runs.push(Vec::new());
+        }
+    }
+    runs.retain(|r| !r.is_empty());
+    runs
+}
+
+/// Where the legend goes: the corner of the plot whose legend-sized box (fractions `fx`, `fy`
+/// of the plot's width and height) holds the fewest pieces of line, and whether that corner is
+/// clear. Lines are sampled along each segment, not only at their points.
+fn legend_corner(
+    series: &[Series],
+    x: (f64, f64),
+    y: (f64, f64),
+    (fx, fy): (f64, f64),
+) -> (SeriesLabelPosition, bool) {
+    let (wx, wy) = (fx * (x.1 - x.0), fy * (y.1 - y.0));
+    // Preference order on ties: upper right, upper left, lower right, lower left.
+    let corners = [
+        (SeriesLabelPosition::UpperRight, true, true),
+        (SeriesLabelPosition::UpperLeft, false, true),
+        (SeriesLabelPosition::LowerRight, true, false),
+        (SeriesLabelPosition::LowerLeft, false, false),
+    ];
+    let count = |right: bool, upper: bool| {
+        let inside = |(px, py): (f64, f64)| {
+            let inx = if right { px > x.1 - wx } else { px < x.0 + wx };
+            let iny = if upper { py > y.1 - wy } else { py < y.0 + wy };
+            inx && iny
+        };
+        let mut n = 0;
+        for s in series {
+            for run in finite_runs(s.x.iter().copied().zip(s.y.iter().copied())) {
+                n += usize::from(inside(run[0]));
+                for w in run.windows(2) {
+                    let ((x0, y0), (x1, y1)) = (w[0], w[1]);
+                    n += [0.25, 0.5, 0.75, 1.0]
+                        .iter()
+                        .filter(|&&t| inside((x0 + t * (x1 - x0), y0 + t * (y1 - y0))))
+                        .count();
+                }
+            }
+        }
+        n
+    };
+    let mut best = (usize::MAX, SeriesLabelPosition::UpperRight);
+    for (pos, right, upper) in corners {
+        let n = count(right, upper);
+        if n < best.0 {
+            best = (n, pos);
+        }
+    }
+    (best.1, best.0 == 0)
+}
+
+fn check_series(what: &str, series: &[Series]) -> Result<(), PlotError> {
+    for s in series {
+        if s.x.len() != s.y.len() {
+            return Err(PlotError::Input(format!(
+                "{what}: series \"{}\" has {} x values but {} y values",
+                s.label,
+                s.x.len(),
+                s.y.len()
+            )));
+        }
+    }
+    Ok(())
+}
+
+fn series_x_range<'s>(series: impl Iterator<Item = &'s Series<'s>>) -> Option<(f64, f64)> {
+    finite_range(series.flat_map(|s| {
+        s.x.iter()
+            .zip(s.y)
+            .filter(|(_, y)| y.is_finite())
+            .map(|(x, _)| *x)
+    }))
+}
+
+/// One panel of series on `area`; `x_label` None leaves the x axis undescribed.
+fn draw_series_panel(
+    area: &Area,
+    x_range: (f64, f64),
+    x_label: Option<&str>,
+    y_label: &str,
+    series: &[Series],
+) -> Result<(), String> {
+    let y_range = finite_range(series.iter().flat_map(|s| {
+        s.x.iter()
+            .zip(s.y)
+            .filter(|(x, _)| x.is_finite())
+            .map(|(_, y)| *y)
+    }))
+    .map(|r| padded(r, 0.05))
+    .unwrap_or((-1.0, 1.0));
+    // Legend size in pixels (plotters: 38 px of sample line, then the text; rows of about
+    // 20 px) against the plot size, to find a clear corner or make head room for it.
+    let entries: Vec<&str> = series
+        .iter()
+        .filter(|s| !s.label.is_empty())
+        .map(|s| s.label)
+        .collect();
+    let x_area = if x_label.is_some() { 50 } else { 30 };
+    let (w, h) = area.dim_in_pixel();
+    let plot_w = (w as f64 - 85.0 - 37.0).max(50.0);
+    let plot_h = (h as f64 - x_area as f64 - 24.0).max(50.0);
+    let longest = entries.iter().map(|l| l.chars().count()).max().unwrap_or(0);
+    let fx = (38.0 + 9.0 * longest as f64 + 36.0) / plot_w;
+    let fy = (20.0 * entries.len() as f64 + 30.0) / plot_h;
+    let (position, clear) = legend_corner(series, x_range, y_range, (fx, fy));
+    let (position, y_range) = if entries.is_empty() || clear || fy > 0.5 {
+        (position, y_range)
+    } else {
+        // Raise the top of the y axis so that the data stay below the legend.
+        let top = y_range.0 + (y_range.1 - y_range.0) / (1.0 - fy);
+        (SeriesLabelPosition::UpperRight, (y_range.0, top))
+    };
+    let mut chart = ChartBuilder::on(area)
+        .margin(12)
+        .margin_right(25)
+        .x_label_area_size(x_area)
+        .y_label_area_size(85)
+        .build_cartesian_2d(x_range.0..x_range.1, y_range.0..y_range.1)
+        .map_err(|e| e.to_string())?;
+    let x_fmt = tick_label(x_range.0, x_range.1);
+    let y_fmt = tick_label(y_range.0, y_range.1);
+    chart
+        .configure_mesh()
+        .x_desc(x_label.unwrap_or(""))
+        .y_desc(y_label)
+        .x_labels(10)
+        .y_labels(7)
+        .x_label_formatter(&x_fmt)
+        .y_label_formatter(&y_fmt)
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 17))
+        .light_line_style(RGBColor(235, 235, 235))
+        .bold_line_style(RGBColor(205, 205, 205))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    let colors = series_colors(series);
+    let mut labelled = false;
+    for (s, &c) in series.iter().zip(&colors) {
+        let style = c.stroke_width(2);
+        for (k, run) in finite_runs(s.x.iter().copied().zip(s.y.iter().copied()))
+            .into_iter()
+            .enumerate()
+        {
+            let ann = if s.dashed {
+                chart.draw_series(DashedLineSeries::new(run, DASH.0, DASH.1, style))
+            } else {
+                chart.draw_series(LineSeries::new(run, style))
+            }
+            .map_err(|e| e.to_string())?;
+            if k == 0 && !s.label.is_empty() {
+                labelled = true;
+                let dashed = s.dashed;
+                ann.label(s.label).legend(move |(x, y)| {
+                    let (a, b) = if dashed { (DASH.0, DASH.1) } else { (30, 0) };
+                    DashedPathElement::new(vec![(x, y), (x + 30, y)], a, b, style)
+                });
+            }
+        }
+    }
+    if labelled {
+        chart
+            .configure_series_labels()
+            .position(position)
+            .margin(12)
+            .legend_area_size(38)
+            .label_font(("sans-serif", 15))
+            .background_style(WHITE.mix(0.85))
+            .border_style(RGBColor(160, 160, 160))
+            .draw()
+            .map_err(|e| e.to_string())?;
+    }
+    Ok(())
+}
+
+/// Draw `series` in one panel, with a legend, into the PNG `path` (1100 x 650), like the
+/// paper's Figs. 5-7 (angles in degrees against revolutions, solid "unperturbed" and dashed
+/// "perturbed" lines). See [`Series`] for colors and gaps.
+pub fn plot_series(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series],
+) -> Result<(), PlotError> {
+    plot_panels(path, title, x_label, &[(y_label, series)], (1100, 650))
+}
+
+/// Draw several panels stacked vertically, sharing the x range and `x_label` (written under
+/// the bottom panel), into the PNG `path` (1100 wide, 300 per panel): e.g. theta, phi and psi
+/// against revolutions. Each panel is `(y label, series)` with its own y range and legend;
+/// colors follow [`Series`] within each panel, so the same order gives the same colors.
+pub fn plot_stacked(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    panels: &[(&str, Vec<Series>)],
+) -> Result<(), PlotError> {
+    let panels: Vec<(&str, &[Series])> = panels.iter().map(|(l, s)| (*l, &s[..])).collect();
+    let height = 60 + 300 * panels.len().max(1) as u32;
+    plot_panels(path, title, x_label, &panels, (1100, height))
+}
+
+fn plot_panels(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    panels: &[(&str, &[Series])],
+    size: (u32, u32),
+) -> Result<(), PlotError> {
+    for (_, series) in panels {
+        check_series(title, series)?;
+    }
+    let x_range = series_x_range(panels.iter().flat_map(|(_, s)| s.iter()))
+        .ok_or_else(|| PlotError::NoData(title.to_string()))?;
+    let x_range = padded(x_range, 0.0);
+    register()?;
+    let err = |e: String| PlotError::Draw {
+        path: path.display().to_string(),
+        message: e,
+    };
+    let root = BitMapBackend::new(path, size).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+    let root = root
+        .titled(title, ("sans-serif", 24))
+        .map_err(|e| err(e.to_string()))?;
+    let areas = root.split_evenly((panels.len(), 1));
+    for (k, (area, (y_label, series))) in areas.iter().zip(panels).enumerate() {
+        let last = k + 1 == panels.len();
+        draw_series_panel(area, x_range, last.then_some(x_label), y_label, series).map_err(err)?;
+    }
+    root.present().map_err(|e| err(e.to_string()))?;
+    Ok(())
+}
+
+/// Draw the x-y, x-z and y-z projections of `tracks` (name, points in km) into the PNG `path`,
+/// one color per track (the [`Series`] palette, in order), a dot at each track's first point,
+/// and a legend at the right, like the family plots and the paper's Fig. 12. Each panel has
+/// its own ranges; non-finite points break a track.
+pub fn plot_orbit_projections(
+    path: &Path,
+    title: &str,
+    tracks: &[(&str, &[[f64; 3]])],
+) -> Result<(), PlotError> {
+    let range = |k: usize| {
+        finite_range(
+            tracks
+                .iter()
+                .flat_map(|(_, p)| p.iter())
+                .filter(|p| p.iter().all(|v| v.is_finite()))
+                .map(|p| p[k]),
+        )
+    };
+    let ranges = match (range(0), range(1), range(2)) {
+        (Some(x), Some(y), Some(z)) => [x, y, z].map(|r| padded(r, 0.05)),
+        _ => return Err(PlotError::NoData(title.to_string())),
+    };
+    register()?;
+    let err = |e: String| PlotError::Draw {
+        path: path.display().to_string(),
+        message: e,
+    };
+    let longest = tracks
+        .iter()
+        .map(|(n, _)| n.chars().count())
+        .max()
+        .unwrap_or(0);
+    let legend_width = (60 + 9 * longest as u32).clamp(120, 420);
+    let root = BitMapBackend::new(path, (1440 + legend_width, 560)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+    let root = root
+        .titled(title, ("sans-serif", 24))
+        .map_err(|e| err(e.to_string()))?;
+    let (plots, legend) = root.split_horizontally(1440);
+    let views = [
+        (0, 1, "x (km)", "y (km)"),
+        (0, 2, "x (km)", "z (km)"),
+        (1, 2, "y (km)", "z (km)"),
+    ];
+    for (area, &(i, j, xl, yl)) in plots.split_evenly((1, 3)).iter().zip(&views) {
+        let ((x0, x1), (y0, y1)) = (ranges[i], ranges[j]);
+        let mut chart = ChartBuilder::on(area)
+            .margin(12)
+            .margin_right(22)
+            .x_label_area_size(48)
+            .y_label_area_size(85)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(|e| err(e.to_string()))?;
+        let x_fmt = tick_label(x0, x1);
+        let y_fmt = tick_label(y0, y1);
+        chart
+            .configure_mesh()
+            .x_desc(xl)
+            .y_desc(yl)
+            .x_labels(5)
+            .y_labels(6)
+            .x_label_formatter(&x_fmt)
+            .y_label_formatter(&y_fmt)
+            .label_style(("sans-serif", 14))
+            .axis_desc_style(("sans-serif", 16))
+            .light_line_style(RGBColor(235, 235, 235))
+            .bold_line_style(RGBColor(205, 205, 205))
+            .draw()
+            .map_err(|e| err(e.to_string()))?;
+        for (k, (_, points)) in tracks.iter().enumerate() {
+            let c = PALETTE[k % PALETTE.len()];
+            let runs = finite_runs(points.iter().map(|p| {
+                if p.iter().all(|v| v.is_finite()) {
+                    (p[i], p[j])
+                } else {
+                    (f64::NAN, f64::NAN)
+                }
+            }));
+            if let Some(&start) = runs.first().and_then(|r| r.first()) {
+                chart
+                    .draw_series(std::iter::once(Circle::new(start, 4, c.filled())))
+                    .map_err(|e| err(e.to_string()))?;
+            }
+            for run in runs {
+                chart
+                    .draw_series(LineSeries::new(run, c.stroke_width(2)))
+                    .map_err(|e| err(e.to_string()))?;
+            }
+        }
+    }
+    let font = ("sans-serif", 15).into_font();
+    for (k, (name, _)) in tracks.iter().enumerate() {
+        let c = PALETTE[k % PALETTE.len()];
+        let y = 70 + 26 * k as i32;
+        legend
+            .draw(&PathElement::new(vec![(8, y), (38, y)], c.stroke_width(2)))
+            .map_err(|e| err(e.to_string()))?;
+        legend
+            .draw(&Text::new(name.to_string(), (46, y - 9), font.clone()))
+            .map_err(|e| err(e.to_string()))?;
+    }
+    root.present().map_err(|e| err(e.to_string()))?;
     Ok(())
 }
