@@ -5,6 +5,7 @@ mod error;
 mod family;
 mod figures;
 mod orbit;
+mod paper;
 mod report;
 mod run;
 
@@ -31,6 +32,8 @@ enum Command {
     Derivative(derivative::Args),
     /// Run a coupled orbit-attitude scenario: trajectory.csv, summary.json and plots.
     Run(run::Args),
+    /// Run the paper's case studies from scenarios/ and write their figures.
+    Paper(paper::Args),
     /// Compute one CR3BP periodic reference orbit (Earth-Moon).
     #[command(
         subcommand,
@@ -51,6 +54,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Derivative(args) => derivative::run(args),
         Command::Run(args) => run::run(args),
+        Command::Paper(args) => paper::run(args),
         Command::Orbit(cmd) => orbit::run(cmd).map_err(|e| e.to_string()),
         Command::Family(cmd) => family::run(cmd).map_err(|e| e.to_string()),
     };
