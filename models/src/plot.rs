@@ -291,6 +291,80 @@ fn finite_runs(points: impl Iterator<Item = (f64, f64)>) -> Vec<Vec<(f64, f64)>>
     runs
 }
 
+/// `area` with `title` on top, in the largest font size up to `size` that fits the width.
+fn titled<'a>(area: &Area<'a>, title: &str, size: u32) -> Result<Area<'a>, String> {
+    let width = area.dim_in_pixel().0.saturating_sub(20);
+    let mut size = size;
+    while size > 10 {
+        let style: TextStyle = ("sans-serif", size).into();
+        let (w, _) = area
+            .estimate_text_size(title, &style)
+            .map_err(|e| e.to_string())?;
+        if w <= width {
+            break;
+        }
+        size -= 1;
+    }
+    area.titled(title, ("sans-serif", size))
+        .map_err(|e| e.to_string())
+}
+
+/// The pieces of a polyline to stroke, each a two-point segment in data coordinates.
+///
+/// plotters fills a line wider than one pixel as a single polygon (the outline out along one
+/// side and back along the other) with an even-odd rule, so a path that overlaps itself, such
+/// as an orbit over several revolutions or a dense oscillation, gets holes where it does;
+/// separate segments are filled one by one. Consecutive points that land in the same pixel
+/// (`pixel` maps data to backend coordinates) are merged first. `dash = Some((on, off))`
+/// keeps only the "on" stretches of a dash pattern measured in pixels along the line and
+/// continued across points.
+fn stroke_pieces(
+    run: &[(f64, f64)],
+    pixel: &dyn Fn((f64, f64)) -> (i32, i32),
+    dash: Option<(f64, f64)>,
+) -> Vec<[(f64, f64); 2]> {
+    let Some(&first) = run.first() else {
+        return Vec::new();
+    };
+    let mut kept = vec![(first, pixel(first))];
+    for &p in &run[1..] {
+        let q = pixel(p);
+        if q != kept[kept.len() - 1].1 {
+            kept.push((p, q));
+        }
+    }
+    // End exactly at the last point, not at the first one in its pixel.
+    if let (Some(&last), Some(end)) = (run.last(), kept.last_mut()) {
+        *end = (last, end.1);
+    }
+    let Some((on, off)) = dash.filter(|&(on, off)| on > 0.0 && off > 0.0) else {
+        return kept.windows(2).map(|w| [w[0].0, w[1].0]).collect();
+    };
+    let period = on + off;
+    let lerp =
+        |a: (f64, f64), b: (f64, f64), t: f64| (a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1));
+    let mut out = Vec::new();
+    let mut phase = 0.0; // distance into the current on + off period, pixels
+    for w in kept.windows(2) {
+        let ((a, pa), (b, pb)) = (w[0], w[1]);
+        let len = f64::from(pb.0 - pa.0).hypot(f64::from(pb.1 - pa.1));
+        let mut done = 0.0;
+        while done < len {
+            let drawing = phase < on;
+            let step = (if drawing { on - phase } else { period - phase }).min(len - done);
+            if drawing {
+                out.push([lerp(a, b, done / len), lerp(a, b, (done + step) / len)]);
+            }
+            done += step;
+            phase += step;
+            if phase >= period {
+                phase -= period;
+            }
+        }
+    }
+    out
+}
+
 /// Where the legend goes: the corner of the plot whose legend-sized box (fractions `fx`, `fy`
 /// of the plot's width and height) holds the fewest pieces of line, and whether that corner is
 /// clear. Lines are sampled along each segment, not only at their points.
@@ -427,24 +501,26 @@ fn draw_series_panel(
     let mut labelled = false;
     for (s, &c) in series.iter().zip(&colors) {
         let style = c.stroke_width(2);
-        for (k, run) in finite_runs(s.x.iter().copied().zip(s.y.iter().copied()))
-            .into_iter()
-            .enumerate()
-        {
-            let ann = if s.dashed {
-                chart.draw_series(DashedLineSeries::new(run, DASH.0, DASH.1, style))
-            } else {
-                chart.draw_series(LineSeries::new(run, style))
-            }
+        let dash = s.dashed.then_some((DASH.0 as f64, DASH.1 as f64));
+        let runs = finite_runs(s.x.iter().copied().zip(s.y.iter().copied()));
+        let pieces: Vec<[(f64, f64); 2]> = runs
+            .iter()
+            .flat_map(|run| stroke_pieces(run, &|p| chart.backend_coord(&p), dash))
+            .collect();
+        let ann = chart
+            .draw_series(
+                pieces
+                    .into_iter()
+                    .map(|[a, b]| PathElement::new(vec![a, b], style)),
+            )
             .map_err(|e| e.to_string())?;
-            if k == 0 && !s.label.is_empty() {
-                labelled = true;
-                let dashed = s.dashed;
-                ann.label(s.label).legend(move |(x, y)| {
-                    let (a, b) = if dashed { (DASH.0, DASH.1) } else { (30, 0) };
-                    DashedPathElement::new(vec![(x, y), (x + 30, y)], a, b, style)
-                });
-            }
+        if !s.label.is_empty() && !runs.is_empty() {
+            labelled = true;
+            let dashed = s.dashed;
+            ann.label(s.label).legend(move |(x, y)| {
+                let (a, b) = if dashed { (DASH.0, DASH.1) } else { (30, 0) };
+                DashedPathElement::new(vec![(x, y), (x + 30, y)], a, b, style)
+            });
         }
     }
     if labelled {
@@ -510,9 +586,7 @@ fn plot_panels(
     };
     let root = BitMapBackend::new(path, size).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-    let root = root
-        .titled(title, ("sans-serif", 24))
-        .map_err(|e| err(e.to_string()))?;
+    let root = titled(&root, title, 24).map_err(err)?;
     let areas = root.split_evenly((panels.len(), 1));
     for (k, (area, (y_label, series))) in areas.iter().zip(panels).enumerate() {
         let last = k + 1 == panels.len();
@@ -557,9 +631,7 @@ pub fn plot_orbit_projections(
     let legend_width = (60 + 9 * longest as u32).clamp(120, 420);
     let root = BitMapBackend::new(path, (1440 + legend_width, 560)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-    let root = root
-        .titled(title, ("sans-serif", 24))
-        .map_err(|e| err(e.to_string()))?;
+    let root = titled(&root, title, 24).map_err(err)?;
     let (plots, legend) = root.split_horizontally(1440);
     let views = [
         (0, 1, "x (km)", "y (km)"),
@@ -605,11 +677,17 @@ pub fn plot_orbit_projections(
                     .draw_series(std::iter::once(Circle::new(start, 4, c.filled())))
                     .map_err(|e| err(e.to_string()))?;
             }
-            for run in runs {
-                chart
-                    .draw_series(LineSeries::new(run, c.stroke_width(2)))
-                    .map_err(|e| err(e.to_string()))?;
-            }
+            let pieces: Vec<[(f64, f64); 2]> = runs
+                .iter()
+                .flat_map(|run| stroke_pieces(run, &|p| chart.backend_coord(&p), None))
+                .collect();
+            chart
+                .draw_series(
+                    pieces
+                        .into_iter()
+                        .map(|[a, b]| PathElement::new(vec![a, b], c.stroke_width(2))),
+                )
+                .map_err(|e| err(e.to_string()))?;
         }
     }
     let font = ("sans-serif", 15).into_font();
@@ -625,4 +703,36 @@ pub fn plot_orbit_projections(
     }
     root.present().map_err(|e| err(e.to_string()))?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stroke_pieces_merge_pixels_and_dash_along_the_line() {
+        // Identity "pixels" at a scale of 10 per unit: x in [0, 10] is 100 px long.
+        let pixel = |p: (f64, f64)| ((p.0 * 10.0).round() as i32, (p.1 * 10.0).round() as i32);
+        let run: Vec<(f64, f64)> = (0..=1000).map(|i| (i as f64 * 0.01, 0.0)).collect();
+        let solid = stroke_pieces(&run, &pixel, None);
+        assert_eq!(solid.len(), 100);
+        let dashed = stroke_pieces(&run, &pixel, Some((9.0, 6.0)));
+        assert_eq!(solid[0][0], (0.0, 0.0));
+        assert_eq!(solid[99][1], (10.0, 0.0));
+        // 100 px: six full periods (54 px on) and 10 px of the seventh (9 px on), give or take
+        // the half pixels of merging, in seven dashes.
+        let lengths: Vec<f64> = dashed.iter().map(|[a, b]| (b.0 - a.0) * 10.0).collect();
+        assert!(lengths.iter().all(|&l| l > 0.0 && l <= 9.5), "{lengths:?}");
+        let total: f64 = lengths.iter().sum();
+        assert!((total - 63.0).abs() < 1.5, "{total}");
+        let mut starts: Vec<f64> = Vec::new();
+        for w in dashed.windows(2) {
+            if w[1][0] != w[0][1] {
+                starts.push(w[1][0].0);
+            }
+        }
+        assert_eq!(starts.len(), 6, "{starts:?}");
+        assert!(stroke_pieces(&[], &pixel, None).is_empty());
+        assert!(stroke_pieces(&[(0.0, 0.0), (0.01, 0.0)], &pixel, None).is_empty());
+    }
 }
