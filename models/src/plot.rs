@@ -373,14 +373,14 @@ fn legend_corner(
     x: (f64, f64),
     y: (f64, f64),
     (fx, fy): (f64, f64),
-) -> (SeriesLabelPosition, bool) {
+) -> (Corner, bool) {
     let (wx, wy) = (fx * (x.1 - x.0), fy * (y.1 - y.0));
     // Preference order on ties: upper right, upper left, lower right, lower left.
     let corners = [
-        (SeriesLabelPosition::UpperRight, true, true),
-        (SeriesLabelPosition::UpperLeft, false, true),
-        (SeriesLabelPosition::LowerRight, true, false),
-        (SeriesLabelPosition::LowerLeft, false, false),
+        (Corner::UpperRight, true, true),
+        (Corner::UpperLeft, false, true),
+        (Corner::LowerRight, true, false),
+        (Corner::LowerLeft, false, false),
     ];
     let count = |right: bool, upper: bool| {
         let inside = |(px, py): (f64, f64)| {
@@ -403,7 +403,7 @@ fn legend_corner(
         }
         n
     };
-    let mut best = (usize::MAX, SeriesLabelPosition::UpperRight);
+    let mut best = (usize::MAX, Corner::UpperRight);
     for (pos, right, upper) in corners {
         let n = count(right, upper);
         if n < best.0 {
@@ -436,6 +436,108 @@ fn series_x_range<'s>(series: impl Iterator<Item = &'s Series<'s>>) -> Option<(f
     }))
 }
 
+/// A corner of a plot.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Corner {
+    UpperRight,
+    UpperLeft,
+    LowerRight,
+    LowerLeft,
+}
+
+impl Corner {
+    fn position(self) -> SeriesLabelPosition {
+        match self {
+            Corner::UpperRight => SeriesLabelPosition::UpperRight,
+            Corner::UpperLeft => SeriesLabelPosition::UpperLeft,
+            Corner::LowerRight => SeriesLabelPosition::LowerRight,
+            Corner::LowerLeft => SeriesLabelPosition::LowerLeft,
+        }
+    }
+}
+
+/// Where a panel's legend goes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Placement {
+    /// No labelled series.
+    Nothing,
+    /// Inside, in a corner the data leave clear.
+    Corner(Corner),
+    /// Inside at the upper right, the top of the y axis raised so that the data stay out of
+    /// the top fraction (this value) of the plot.
+    Headroom(f64),
+    /// In a strip to the right of the plots, drawn by the caller.
+    Outside,
+}
+
+/// Legend entries of a panel (label, color, dashed): labelled series with finite points.
+fn legend_entries<'s>(series: &[Series<'s>]) -> Vec<(&'s str, RGBColor, bool)> {
+    series
+        .iter()
+        .zip(series_colors(series))
+        .filter(|(s, _)| {
+            !s.label.is_empty()
+                && s.x
+                    .iter()
+                    .zip(s.y)
+                    .any(|(x, y)| x.is_finite() && y.is_finite())
+        })
+        .map(|(s, c)| (s.label, c, s.dashed))
+        .collect()
+}
+
+fn y_range_of(series: &[Series]) -> (f64, f64) {
+    finite_range(series.iter().flat_map(|s| {
+        s.x.iter()
+            .zip(s.y)
+            .filter(|(x, _)| x.is_finite())
+            .map(|(_, y)| *y)
+    }))
+    .map(|r| padded(r, 0.05))
+    .unwrap_or((-1.0, 1.0))
+}
+
+/// Panel layout, pixels: y label area, margins, x label area with and without the x label.
+const Y_AREA: u32 = 85;
+const MARGIN: u32 = 12;
+const MARGIN_RIGHT: u32 = 25;
+const X_AREA: (u32, u32) = (50, 30);
+
+/// Legend box size in pixels as plotters draws it: 38 px of sample line, then the text, rows
+/// of about 20 px.
+fn legend_size(entries: &[(&str, RGBColor, bool)]) -> (f64, f64) {
+    let longest = entries
+        .iter()
+        .map(|e| e.0.chars().count())
+        .max()
+        .unwrap_or(0);
+    (
+        38.0 + 9.0 * longest as f64 + 36.0,
+        20.0 * entries.len() as f64 + 30.0,
+    )
+}
+
+/// Find a clear corner for the legend of a panel of `size` pixels, else head room if the
+/// legend is short enough, else a place outside.
+fn plan_legend(series: &[Series], x_range: (f64, f64), size: (u32, u32), x_area: u32) -> Placement {
+    let entries = legend_entries(series);
+    if entries.is_empty() {
+        return Placement::Nothing;
+    }
+    let plot_w = (f64::from(size.0) - f64::from(Y_AREA + MARGIN + MARGIN_RIGHT)).max(50.0);
+    let plot_h = (f64::from(size.1) - f64::from(x_area + 2 * MARGIN)).max(50.0);
+    let (lw, lh) = legend_size(&entries);
+    let (fx, fy) = (lw / plot_w, lh / plot_h);
+    let (position, clear) = legend_corner(series, x_range, y_range_of(series), (fx, fy));
+    if clear && fx < 0.9 {
+        Placement::Corner(position)
+    } else if fy <= 0.35 && fx < 0.9 {
+        Placement::Headroom(fy)
+    } else {
+        Placement::Outside
+    }
+}
+
 /// One panel of series on `area`; `x_label` None leaves the x axis undescribed.
 fn draw_series_panel(
     area: &Area,
@@ -443,42 +545,21 @@ fn draw_series_panel(
     x_label: Option<&str>,
     y_label: &str,
     series: &[Series],
+    placement: Placement,
 ) -> Result<(), String> {
-    let y_range = finite_range(series.iter().flat_map(|s| {
-        s.x.iter()
-            .zip(s.y)
-            .filter(|(x, _)| x.is_finite())
-            .map(|(_, y)| *y)
-    }))
-    .map(|r| padded(r, 0.05))
-    .unwrap_or((-1.0, 1.0));
-    // Legend size in pixels (plotters: 38 px of sample line, then the text; rows of about
-    // 20 px) against the plot size, to find a clear corner or make head room for it.
-    let entries: Vec<&str> = series
-        .iter()
-        .filter(|s| !s.label.is_empty())
-        .map(|s| s.label)
-        .collect();
-    let x_area = if x_label.is_some() { 50 } else { 30 };
-    let (w, h) = area.dim_in_pixel();
-    let plot_w = (w as f64 - 85.0 - 37.0).max(50.0);
-    let plot_h = (h as f64 - x_area as f64 - 24.0).max(50.0);
-    let longest = entries.iter().map(|l| l.chars().count()).max().unwrap_or(0);
-    let fx = (38.0 + 9.0 * longest as f64 + 36.0) / plot_w;
-    let fy = (20.0 * entries.len() as f64 + 30.0) / plot_h;
-    let (position, clear) = legend_corner(series, x_range, y_range, (fx, fy));
-    let (position, y_range) = if entries.is_empty() || clear || fy > 0.5 {
-        (position, y_range)
-    } else {
-        // Raise the top of the y axis so that the data stay below the legend.
-        let top = y_range.0 + (y_range.1 - y_range.0) / (1.0 - fy);
-        (SeriesLabelPosition::UpperRight, (y_range.0, top))
-    };
+    let mut y_range = y_range_of(series);
+    if let Placement::Headroom(fy) = placement {
+        y_range.1 = y_range.0 + (y_range.1 - y_range.0) / (1.0 - fy);
+    }
     let mut chart = ChartBuilder::on(area)
-        .margin(12)
-        .margin_right(25)
-        .x_label_area_size(x_area)
-        .y_label_area_size(85)
+        .margin(MARGIN)
+        .margin_right(MARGIN_RIGHT)
+        .x_label_area_size(if x_label.is_some() {
+            X_AREA.0
+        } else {
+            X_AREA.1
+        })
+        .y_label_area_size(Y_AREA)
         .build_cartesian_2d(x_range.0..x_range.1, y_range.0..y_range.1)
         .map_err(|e| e.to_string())?;
     let x_fmt = tick_label(x_range.0, x_range.1);
@@ -498,10 +579,10 @@ fn draw_series_panel(
         .draw()
         .map_err(|e| e.to_string())?;
     let colors = series_colors(series);
-    let mut labelled = false;
+    let inside = matches!(placement, Placement::Corner(_) | Placement::Headroom(_));
     for (s, &c) in series.iter().zip(&colors) {
         let style = c.stroke_width(2);
-        let dash = s.dashed.then_some((DASH.0 as f64, DASH.1 as f64));
+        let dash = s.dashed.then_some((f64::from(DASH.0), f64::from(DASH.1)));
         let runs = finite_runs(s.x.iter().copied().zip(s.y.iter().copied()));
         let pieces: Vec<[(f64, f64); 2]> = runs
             .iter()
@@ -514,25 +595,53 @@ fn draw_series_panel(
                     .map(|[a, b]| PathElement::new(vec![a, b], style)),
             )
             .map_err(|e| e.to_string())?;
-        if !s.label.is_empty() && !runs.is_empty() {
-            labelled = true;
+        if inside && !s.label.is_empty() && !runs.is_empty() {
             let dashed = s.dashed;
-            ann.label(s.label).legend(move |(x, y)| {
-                let (a, b) = if dashed { (DASH.0, DASH.1) } else { (30, 0) };
-                DashedPathElement::new(vec![(x, y), (x + 30, y)], a, b, style)
-            });
+            ann.label(s.label)
+                .legend(move |(x, y)| legend_sample((x, y), dashed, style));
         }
     }
-    if labelled {
+    if inside {
+        let position = match placement {
+            Placement::Corner(c) => c.position(),
+            _ => SeriesLabelPosition::UpperRight,
+        };
         chart
             .configure_series_labels()
             .position(position)
-            .margin(12)
+            .margin(MARGIN)
             .legend_area_size(38)
             .label_font(("sans-serif", 15))
             .background_style(WHITE.mix(0.85))
             .border_style(RGBColor(160, 160, 160))
             .draw()
+            .map_err(|e| e.to_string())?;
+    }
+    Ok(())
+}
+
+/// A 30 px legend sample line starting at `(x, y)`.
+fn legend_sample(
+    (x, y): (i32, i32),
+    dashed: bool,
+    style: ShapeStyle,
+) -> DashedPathElement<std::vec::IntoIter<(i32, i32)>, u32> {
+    let (on, off) = if dashed { DASH } else { (30, 0) };
+    DashedPathElement::new(vec![(x, y), (x + 30, y)], on, off, style)
+}
+
+/// A legend drawn as a list on `area` (outside any chart), first row at `top` pixels.
+fn draw_legend_list(
+    area: &Area,
+    entries: &[(&str, RGBColor, bool)],
+    top: i32,
+) -> Result<(), String> {
+    let font = ("sans-serif", 15).into_font();
+    for (k, &(label, c, dashed)) in entries.iter().enumerate() {
+        let y = top + 24 * k as i32;
+        area.draw(&legend_sample((10, y), dashed, c.stroke_width(2)))
+            .map_err(|e| e.to_string())?;
+        area.draw(&Text::new(label.to_string(), (48, y - 9), font.clone()))
             .map_err(|e| e.to_string())?;
     }
     Ok(())
@@ -579,18 +688,65 @@ fn plot_panels(
     let x_range = series_x_range(panels.iter().flat_map(|(_, s)| s.iter()))
         .ok_or_else(|| PlotError::NoData(title.to_string()))?;
     let x_range = padded(x_range, 0.0);
+    let n = panels.len();
+    let x_area = |k: usize| if k + 1 == n { X_AREA.0 } else { X_AREA.1 };
+    // Legends inside where they fit; if one does not, all go to a strip at the right (once,
+    // if every panel has the same entries).
+    let panel_size = (size.0, size.1.saturating_sub(40) / n as u32);
+    let mut plans: Vec<Placement> = panels
+        .iter()
+        .enumerate()
+        .map(|(k, (_, s))| plan_legend(s, x_range, panel_size, x_area(k)))
+        .collect();
+    let entries: Vec<_> = panels.iter().map(|(_, s)| legend_entries(s)).collect();
+    let outside = plans.contains(&Placement::Outside);
+    let strip = if outside {
+        for p in plans.iter_mut() {
+            if *p != Placement::Nothing {
+                *p = Placement::Outside;
+            }
+        }
+        let longest = entries
+            .iter()
+            .flatten()
+            .map(|e| e.0.chars().count())
+            .max()
+            .unwrap_or(0);
+        (70 + 9 * longest as u32).clamp(160, 420)
+    } else {
+        0
+    };
     register()?;
     let err = |e: String| PlotError::Draw {
         path: path.display().to_string(),
         message: e,
     };
-    let root = BitMapBackend::new(path, size).into_drawing_area();
+    let root = BitMapBackend::new(path, (size.0 + strip, size.1)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
     let root = titled(&root, title, 24).map_err(err)?;
-    let areas = root.split_evenly((panels.len(), 1));
+    let (plots, legend) = root.split_horizontally(size.0);
+    let areas = plots.split_evenly((n, 1));
     for (k, (area, (y_label, series))) in areas.iter().zip(panels).enumerate() {
-        let last = k + 1 == panels.len();
-        draw_series_panel(area, x_range, last.then_some(x_label), y_label, series).map_err(err)?;
+        let last = k + 1 == n;
+        draw_series_panel(
+            area,
+            x_range,
+            last.then_some(x_label),
+            y_label,
+            series,
+            plans[k],
+        )
+        .map_err(err)?;
+    }
+    if outside {
+        let top = (MARGIN + 10) as i32;
+        if entries.windows(2).all(|w| w[0] == w[1]) {
+            draw_legend_list(&legend, &entries[0], top).map_err(err)?;
+        } else {
+            for (area, e) in legend.split_evenly((n, 1)).iter().zip(&entries) {
+                draw_legend_list(area, e, top).map_err(err)?;
+            }
+        }
     }
     root.present().map_err(|e| err(e.to_string()))?;
     Ok(())
@@ -690,17 +846,12 @@ pub fn plot_orbit_projections(
                 .map_err(|e| err(e.to_string()))?;
         }
     }
-    let font = ("sans-serif", 15).into_font();
-    for (k, (name, _)) in tracks.iter().enumerate() {
-        let c = PALETTE[k % PALETTE.len()];
-        let y = 70 + 26 * k as i32;
-        legend
-            .draw(&PathElement::new(vec![(8, y), (38, y)], c.stroke_width(2)))
-            .map_err(|e| err(e.to_string()))?;
-        legend
-            .draw(&Text::new(name.to_string(), (46, y - 9), font.clone()))
-            .map_err(|e| err(e.to_string()))?;
-    }
+    let entries: Vec<(&str, RGBColor, bool)> = tracks
+        .iter()
+        .enumerate()
+        .map(|(k, (name, _))| (*name, PALETTE[k % PALETTE.len()], false))
+        .collect();
+    draw_legend_list(&legend, &entries, 70).map_err(err)?;
     root.present().map_err(|e| err(e.to_string()))?;
     Ok(())
 }

@@ -11,6 +11,13 @@ fn out_dir(test: &str) -> PathBuf {
     dir
 }
 
+/// Width and height from the PNG header.
+fn png_size(path: &std::path::Path) -> (u32, u32) {
+    let b = std::fs::read(path).unwrap();
+    let be = |i: usize| u32::from_be_bytes([b[i], b[i + 1], b[i + 2], b[i + 3]]);
+    (be(16), be(20))
+}
+
 fn assert_png(path: &std::path::Path) {
     let bytes = std::fs::read(path).unwrap();
     assert!(
@@ -98,6 +105,31 @@ fn draws_series_stacked_panels_and_orbit_projections() {
     )
     .unwrap();
     assert_png(&stacked);
+    // Two legend entries fit inside each panel: no legend strip.
+    assert_eq!(png_size(&stacked), (1100, 960));
+
+    // Six entries (three cases, solid and dashed) over data filling every corner do not: one
+    // legend in a strip at the right.
+    let labels = ["Az=500km", "Az=1000km", "Az=5000km"];
+    let many: Vec<Series> = (0..6)
+        .map(|k| Series {
+            label: labels[k % 3],
+            x: &revs,
+            y: &h[[3, 5][k % 2]],
+            dashed: k >= 3,
+        })
+        .collect();
+    let crowded = dir.join("crowded.png");
+    plot_stacked(
+        &crowded,
+        "six curves per panel",
+        "Revs",
+        &[("a", many.clone()), ("b", many.clone()), ("c", many)],
+    )
+    .unwrap();
+    assert_png(&crowded);
+    let (w, h) = png_size(&crowded);
+    assert!(w > 1100 && h == 960, "{w} x {h}");
 
     // A halo-like track (km, about L1) and a smaller offset one.
     let track = |az: f64, n: usize| -> Vec<[f64; 3]> {
