@@ -650,6 +650,10 @@ fn draw_legend_list(
 /// Draw `series` in one panel, with a legend, into the PNG `path` (1100 x 650), like the
 /// paper's Figs. 5-7 (angles in degrees against revolutions, solid "unperturbed" and dashed
 /// "perturbed" lines). See [`Series`] for colors and gaps.
+///
+/// The legend goes in a corner the lines leave clear; failing that, the top of the y axis is
+/// raised to make room for it at the upper right; if it is too tall for that, it goes in a
+/// strip to the right of the plot (which makes the image wider).
 pub fn plot_series(
     path: &Path,
     title: &str,
@@ -664,6 +668,8 @@ pub fn plot_series(
 /// the bottom panel), into the PNG `path` (1100 wide, 300 per panel): e.g. theta, phi and psi
 /// against revolutions. Each panel is `(y label, series)` with its own y range and legend;
 /// colors follow [`Series`] within each panel, so the same order gives the same colors.
+/// Legends are placed as in [`plot_series`]; if any panel's needs the strip, all go there,
+/// drawn once when every panel has the same entries.
 pub fn plot_stacked(
     path: &Path,
     title: &str,
