@@ -12,15 +12,56 @@
 
 use nalgebra::Vector3;
 
+/// The reference point as seen from one primary, with what every body's offset from it reuses.
+#[derive(Clone, Copy, Debug)]
+pub struct FromPrimary {
+    gm: f64,
+    d: Vector3<f64>,
+    d2: f64,
+    /// |d|^3
+    d3: f64,
+}
+
+/// One body's offset `rho` from the reference point, seen from one primary.
+#[derive(Clone, Copy, Debug)]
+pub struct Offset {
+    /// r = d + rho: the body relative to the primary (m).
+    pub r: Vector3<f64>,
+    /// g_P(r) - g_P(d) (m/s^2), without cancellation.
+    pub gravity_difference: Vector3<f64>,
+    /// 3 GM / |r|^5, the gravity-gradient factor (1/s^2/m^2).
+    pub gradient_factor: f64,
+}
+
+impl FromPrimary {
+    /// `gm` in m^3/s^2; `d` the reference point relative to the primary (m).
+    pub fn new(gm: f64, d: Vector3<f64>) -> FromPrimary {
+        let d2 = d.norm_squared();
+        FromPrimary { gm, d, d2, d3: d2 * d2.sqrt() }
+    }
+
+    /// The Encke difference and the gravity-gradient factor at offset `rho` (m). |r| comes
+    /// from |d| and q (|r|^2 = |d|^2 (1 + q)), so one square root serves both.
+    #[inline]
+    pub fn at(&self, rho: Vector3<f64>) -> Offset {
+        let q = rho.dot(&(2.0 * self.d + rho)) / self.d2;
+        let s = 1.0 + q;
+        let s_half = s.sqrt();
+        let s_three_halves = s * s_half;
+        let f = q * (3.0 + 3.0 * q + q * q) / (1.0 + s_three_halves);
+        let inv_r3 = 1.0 / (self.d3 * s_three_halves);
+        Offset {
+            r: self.d + rho,
+            gravity_difference: (self.gm * inv_r3) * (f * self.d - rho),
+            gradient_factor: 3.0 * self.gm * inv_r3 / (self.d2 * s),
+        }
+    }
+}
+
 /// g_P(d + rho) - g_P(d) for a point mass of parameter `gm` (m^3/s^2); `d` is the reference
 /// point relative to the primary, `rho` the offset from the reference point (m).
 pub fn encke_difference(gm: f64, d: Vector3<f64>, rho: Vector3<f64>) -> Vector3<f64> {
-    let q = rho.dot(&(2.0 * d + rho)) / d.norm_squared();
-    let s = 1.0 + q;
-    let f = q * (3.0 + 3.0 * q + q * q) / (1.0 + s * s.sqrt());
-    let r = d + rho;
-    let r3 = r.norm_squared() * r.norm();
-    (gm / r3) * (f * d - rho)
+    FromPrimary::new(gm, d).at(rho).gravity_difference
 }
 
 #[cfg(test)]
@@ -122,6 +163,17 @@ mod tests {
         // The Encke form has no cancellation: its error is a few roundings of each operand,
         // ~1e-15 relative. The naive f64 difference would be wrong at 1e-5 for 1 mm.
         assert!(worst < 1e-13, "worst relative error {worst:e}");
+    }
+
+    #[test]
+    fn gradient_factor_is_three_gm_over_r_to_the_fifth() {
+        let (gm, d) = (gm_moon_m3_s2(), Vector3::new(-6.0e7, 1.0e6, 2.0e7));
+        for rho in [Vector3::new(1e-3, 0.0, 0.0), Vector3::new(3e6, -1e6, 5e5)] {
+            let o = FromPrimary::new(gm, d).at(rho);
+            let want = 3.0 * gm / (d + rho).norm().powi(5);
+            assert!((o.gradient_factor / want - 1.0).abs() < 1e-14);
+            assert_eq!(o.r, d + rho);
+        }
     }
 
     #[test]

@@ -7,8 +7,13 @@ use nalgebra::{Matrix3, Vector3};
 /// `gm` in m^3/s^2. Result in N m, body frame.
 pub fn torque(gm: f64, r: &Vector3<f64>, inertia: &Matrix3<f64>) -> Vector3<f64> {
     let n2 = r.norm_squared();
-    let k = 3.0 * gm / (n2 * n2 * n2.sqrt());
-    k * r.cross(&(inertia * r))
+    torque_with_factor(3.0 * gm / (n2 * n2 * n2.sqrt()), r, inertia)
+}
+
+/// The same torque given the factor 3 GM / |R|^5 (see [`super::gravity::Offset`]).
+#[inline]
+pub fn torque_with_factor(factor: f64, r: &Vector3<f64>, inertia: &Matrix3<f64>) -> Vector3<f64> {
+    factor * r.cross(&(inertia * r))
 }
 
 #[cfg(test)]

@@ -60,23 +60,26 @@ pub fn body_loads<const NB: usize>(
         .map_or(Vector3::zeros(), |r| {
             sail::reference_acceleration_m_s2(&r, tau)
         });
+    let from_primaries = primaries().map(|(r_p, gm)| gravity::FromPrimary::new(gm, r_o - r_p));
     let mut loads = Loads::zero();
     for i in 0..NB {
         let (k, mp) = (&kinematics[i], &mass[i]);
+        let c_ia = k.dcm.transpose();
         let mut force_a = Vector3::zeros();
         let mut torque_b = Vector3::zeros();
-        for (r_p, gm) in primaries() {
-            force_a += mp.mass * gravity::encke_difference(gm, r_o - r_p, k.position);
+        for p in &from_primaries {
+            let offset = p.at(k.position);
+            force_a += mp.mass * offset.gravity_difference;
             if environment.gravity_gradient {
-                let r_b = k.dcm.transpose() * (r_o + k.position - r_p);
-                torque_b += gravity_gradient::torque(gm, &r_b, &mp.inertia);
+                let r_b = c_ia * offset.r;
+                torque_b += gravity_gradient::torque_with_factor(offset.gradient_factor, &r_b, &mp.inertia);
             }
         }
         if let Some(sail) = environment.sail {
             let normal = k.dcm.column(0).into_owned();
             force_a += mp.mass * (sail::acceleration_m_s2(sail.ac, tau, &normal) - reference_sail);
         }
-        loads.force[i] = k.dcm.transpose() * force_a;
+        loads.force[i] = c_ia * force_a;
         loads.torque[i] = torque_b;
     }
     loads

@@ -21,6 +21,7 @@ pub struct SailEnvironment {
 
 /// a_c (l1 . n)^2 sign(l1 . n) n in m/s^2 for a unit normal `n` (a-frame) at nondimensional
 /// time `tau`: the two-sided ideal sail.
+#[inline]
 pub fn acceleration_m_s2(ac: f64, tau: f64, n: &Vector3<f64>) -> Vector3<f64> {
     let c = sunlight_direction(tau).dot(n);
     ac * accel_unit_m_s2() * c * c.abs() * n
