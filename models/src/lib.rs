@@ -4,7 +4,8 @@
 //! - [`TwoBody`]: bus and rotor on a revolute joint, 7 degrees of freedom (`two_body`).
 //! - [`LockedTwoBody`]: the same pair welded together, 6 degrees of freedom (`locked_two_body`).
 //! - [`derivative`]: `kane derivative`, one model at one state (MODEL.md §6).
-//! - [`plot`]: every figure kane draws (family projections).
+//! - [`scenario`], [`simulation`]: `kane run` scenario files and the coupled runs they describe.
+//! - [`plot`]: every figure kane draws (families, time series, orbit projections).
 
 pub mod derivative;
 pub mod plot;
