@@ -10,7 +10,9 @@ use kane_models::scenario::Scenario;
 use kane_models::simulation::run_scenario;
 
 fn scenario(name: &str) -> Scenario {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios").join(name);
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../scenarios")
+        .join(name);
     let mut s = Scenario::from_json(&std::fs::read_to_string(path).unwrap()).unwrap();
     s.duration.revolutions = Some(0.001);
     s.output.interval_revolutions = Some(0.0001);
@@ -22,7 +24,10 @@ fn benches(c: &mut Criterion) {
     g.sample_size(10);
     for (label, file) in [
         ("rods_spin_10rad_s", "v2_rods_az5000_nutation5_spin10.json"),
-        ("rotor_offset_1cm_10rad_s", "speed_rotor_offset_10rad_s.json"),
+        (
+            "rotor_offset_1cm_10rad_s",
+            "speed_rotor_offset_10rad_s.json",
+        ),
     ] {
         let s = scenario(file);
         let report = run_scenario(&s, &mut |_, _| {}).unwrap();
@@ -30,7 +35,9 @@ fn benches(c: &mut Criterion) {
             "{label}: {} steps, {} evaluations for 0.001 rev",
             report.summary.accepted_steps, report.summary.rhs_evaluations
         );
-        g.bench_function(label, |b| b.iter(|| run_scenario(&s, &mut |_, _| {}).unwrap()));
+        g.bench_function(label, |b| {
+            b.iter(|| run_scenario(&s, &mut |_, _| {}).unwrap())
+        });
     }
     g.finish();
 }
