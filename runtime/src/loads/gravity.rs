@@ -37,7 +37,12 @@ impl FromPrimary {
     /// `gm` in m^3/s^2; `d` the reference point relative to the primary (m).
     pub fn new(gm: f64, d: Vector3<f64>) -> FromPrimary {
         let d2 = d.norm_squared();
-        FromPrimary { gm, d, d2, d3: d2 * d2.sqrt() }
+        FromPrimary {
+            gm,
+            d,
+            d2,
+            d3: d2 * d2.sqrt(),
+        }
     }
 
     /// The Encke difference and the gravity-gradient factor at offset `rho` (m). |r| comes

@@ -72,7 +72,8 @@ pub fn body_loads<const NB: usize>(
             force_a += mp.mass * offset.gravity_difference;
             if environment.gravity_gradient {
                 let r_b = c_ia * offset.r;
-                torque_b += gravity_gradient::torque_with_factor(offset.gradient_factor, &r_b, &mp.inertia);
+                torque_b +=
+                    gravity_gradient::torque_with_factor(offset.gradient_factor, &r_b, &mp.inertia);
             }
         }
         if let Some(sail) = environment.sail {
