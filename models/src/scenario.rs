@@ -22,8 +22,9 @@ use serde::{Deserialize, Serialize};
 
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
+    /// Malformed JSON or a key of the wrong shape, with the key path where known.
     #[error("scenario file: {0}")]
-    Json(#[from] serde_json::Error),
+    Json(String),
     #[error("scenario key `{key}`: {problem}")]
     Key { key: String, problem: String },
     #[error("scenario key `model.params`: {0}")]
@@ -305,8 +306,20 @@ pub fn vector<const N: usize>(key: &str, v: &[f64]) -> Result<[f64; N], Scenario
 }
 
 impl Scenario {
+    /// Parses a scenario; a type error names the key path (`initial.joint.rate_rad_s: ...`).
     pub fn from_json(text: &str) -> Result<Scenario, ScenarioError> {
-        Ok(serde_json::from_str(text)?)
+        let mut de = serde_json::Deserializer::from_str(text);
+        let s = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+            let path = e.path().to_string();
+            let inner = e.into_inner();
+            ScenarioError::Json(if path == "." {
+                inner.to_string()
+            } else {
+                format!("key `{path}`: {inner}")
+            })
+        })?;
+        de.end().map_err(|e| ScenarioError::Json(e.to_string()))?;
+        Ok(s)
     }
 
     pub fn to_json(&self) -> String {

@@ -387,16 +387,19 @@ fn output_times(
         (None, Some(dt)) => positive("output.interval_s", dt)?,
         (None, None) => t_end / 1000.0,
     };
-    let n = (t_end / dt).floor() as usize;
+    // A whole number of intervals up to rounding (0.01 / 0.001 is 9.999...).
+    let n = (t_end / dt * (1.0 + 1e-12)).floor() as usize;
     if n > 5_000_000 {
         return Err(key_error(
             "output",
             format!("{n} output samples is too many"),
         ));
     }
-    let mut times: Vec<f64> = (0..=n).map(|k| k as f64 * dt).collect();
+    let mut times: Vec<f64> = (0..=n).map(|k| (k as f64 * dt).min(t_end)).collect();
     if t_end - times[n] > 1e-9 * t_end {
         times.push(t_end);
+    } else {
+        times[n] = t_end;
     }
     Ok(times)
 }
@@ -499,7 +502,10 @@ where
     let mut max_jacobi: Option<f64> = None;
     let mut max_coupled: Option<f64> = None;
     let mut samples: Vec<&Sample<NQ, NU>> = result.samples.iter().collect();
-    if samples.last().is_none_or(|l| l.t < result.last.t) {
+    if samples
+        .last()
+        .is_none_or(|l| l.t < result.last.t * (1.0 - 1e-12))
+    {
         samples.push(&result.last);
     }
     let track = |range: &mut [f64; 2], x: f64, first: bool| {

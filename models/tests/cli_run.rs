@@ -1,0 +1,94 @@
+//! `kane run` end to end: a short scenario writes its table, summary and plots; a bad file is a
+//! one-line error naming the key, with exit code 1.
+
+use std::path::Path;
+use std::process::Command;
+
+fn kane(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_kane"))
+        .args(args)
+        .output()
+        .expect("kane runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn short_scenario(dir: &Path, edit: impl Fn(&mut serde_json::Value)) -> String {
+    let base = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../scenarios/v2_rods_az5000_nutation5_spin0p1.json");
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(base).unwrap()).unwrap();
+    v["duration"] = serde_json::json!({"revolutions": 0.01});
+    v["output"] = serde_json::json!({"interval_revolutions": 0.001});
+    edit(&mut v);
+    let path = dir.join("scenario.json");
+    std::fs::write(&path, v.to_string()).unwrap();
+    path.to_string_lossy().into_owned()
+}
+
+#[test]
+fn run_writes_table_summary_and_plots() {
+    let dir = std::env::temp_dir().join(format!("kane-cli-run-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let scenario = short_scenario(&dir, |_| {});
+    let out = dir.join("out");
+    let (code, stdout, stderr) = kane(&["run", &scenario, "--out", out.to_str().unwrap()]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.contains("finished"), "{stdout}");
+    let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    for col in [
+        "t_s",
+        "revolutions",
+        "theta_deg",
+        "zeta_deg",
+        "beta_deg",
+        "delta_km",
+        "u4",
+        "euler_norm_error",
+        "coupled_jacobi_relative_drift",
+    ] {
+        assert!(
+            header.split(',').any(|h| h == col),
+            "column {col} in {header}"
+        );
+    }
+    assert_eq!(
+        csv.lines().count(),
+        1 + 11,
+        "samples at 0, 0.001, ..., 0.01 rev"
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["stop"], "finished");
+    assert!(summary["accepted_steps"].as_u64().unwrap() > 0);
+    for png in ["angles_321.png", "angles_323.png", "delta.png", "orbit.png"] {
+        assert!(
+            std::fs::metadata(out.join(png)).unwrap().len() > 10_000,
+            "{png}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn bad_scenario_is_an_error_naming_the_key() {
+    let dir = std::env::temp_dir().join(format!("kane-cli-run-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let scenario = short_scenario(&dir, |v| {
+        v["initial"]["joint"]["rate_rad_s"] = serde_json::json!("fast")
+    });
+    let (code, _, stderr) = kane(&["run", &scenario, "--out", dir.join("out").to_str().unwrap()]);
+    assert_eq!(code, 1, "{stderr}");
+    assert!(
+        stderr.starts_with("error: ") && stderr.contains("rate_rad_s"),
+        "{stderr}"
+    );
+    let (code, _, stderr) = kane(&["run", "no-such-file.json", "--out", "x"]);
+    assert_eq!(code, 1);
+    assert!(stderr.contains("cannot read no-such-file.json"), "{stderr}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
