@@ -305,3 +305,38 @@ fn bad_scenario_files_name_the_key() {
         assert!(err.contains(key), "message for {key}: {err}");
     }
 }
+
+#[test]
+fn rectification_moves_the_bookkeeping_not_the_spacecraft() {
+    // The sail departs its reference quickly. Re-basing O on G* whenever |delta| > 50 km must
+    // leave the absolute path of G* (reference + delta) and the attitude unchanged.
+    let plain = short(load("v6_sail_ac0p01_nospin.json"), 0.1);
+    let mut rectified = plain.clone();
+    rectified.stop.rectify_above_km = Some(50.0);
+    let (a, b) = (run(&plain), run(&rectified));
+    assert!(
+        !b.summary.rectifications_s.is_empty(),
+        "the run was rectified"
+    );
+    // Rectification happens at the located crossing, so delta never exceeds the threshold.
+    assert!(
+        b.summary.max_delta_km <= 50.0 * (1.0 + 1e-6),
+        "delta stays below the threshold: {}",
+        b.summary.max_delta_km
+    );
+    for axis in ["x", "y", "z"] {
+        let g = |r: &Report| {
+            last(r, &format!("reference_{axis}_km")) + last(r, &format!("delta_{axis}_km"))
+        };
+        // Both runs integrate the same motion with rtol 1e-10 about different references.
+        assert!(
+            (g(&a) - g(&b)).abs() < 1e-3,
+            "G* {axis}: {} vs {} km",
+            g(&a),
+            g(&b)
+        );
+    }
+    for col in ["theta_deg", "phi_deg", "psi_deg"] {
+        assert!((last(&a, col) - last(&b, col)).abs() < 1e-6, "{col}");
+    }
+}

@@ -146,14 +146,20 @@ where
         let rhs = Plain::new(|tt: f64, yy: &SVector<f64, NX>| system.rhs(tt, yy));
         let mut stepper = Stepper::new(Dop853::default(), rhs, t, y, opts.t_end, &options)
             .map_err(integrate_error(t))?;
-        let bound = opts.max_delta_m;
-        let mut crossing = Crossing::new(
-            |_: f64, yy: &SVector<f64, NX>| {
-                let q = yy.fixed_rows::<NQ>(offset).into_owned();
-                delta(&system.root, &q).norm() - bound.unwrap_or(f64::INFINITY)
-            },
-            Direction::Increasing,
-        );
+        // |delta| crossing a level, located on the dense output: the stop bound and the
+        // rectification threshold.
+        let level_crossing = |level: Option<f64>| {
+            Crossing::new(
+                move |_: f64, yy: &SVector<f64, NX>| {
+                    let q = yy.fixed_rows::<NQ>(offset).into_owned();
+                    delta(&system.root, &q).norm() - level.unwrap_or(f64::INFINITY)
+                },
+                Direction::Increasing,
+            )
+        };
+        let mut stop_crossing = level_crossing(opts.max_delta_m);
+        let mut rectify_crossing = level_crossing(opts.rectify_above_m);
+        let watching = opts.max_delta_m.is_some() || opts.rectify_above_m.is_some();
         let base = stats;
         loop {
             let more = stepper.step().map_err(integrate_error(stepper.t()))?;
@@ -165,22 +171,32 @@ where
             };
             t = stepper.t();
             y = *stepper.y();
-            let needs_dense = bound.is_some()
+            let needs_dense = watching
                 || (next_out < opts.output_times.len() && opts.output_times[next_out] <= t);
             if needs_dense {
                 let dense = stepper.dense().map_err(integrate_error(t))?.clone();
-                let event = if bound.is_some() {
-                    crossing.check(&dense)
-                } else {
-                    None
-                };
-                let t_stop = event.as_ref().map_or(t, |e| e.t);
-                while next_out < opts.output_times.len() && opts.output_times[next_out] <= t_stop {
+                let stop = opts.max_delta_m.and_then(|_| stop_crossing.check(&dense));
+                let rebase = opts
+                    .rectify_above_m
+                    .and_then(|_| rectify_crossing.check(&dense));
+                // The earlier of the two events ends this step.
+                let rebase = rebase.filter(|r| stop.as_ref().is_none_or(|s| r.t < s.t));
+                let t_cut = stop.as_ref().or(rebase.as_ref()).map_or(t, |e| e.t);
+                while next_out < opts.output_times.len() && opts.output_times[next_out] <= t_cut {
                     let to = opts.output_times[next_out];
                     samples.push(sample(to, &dense.eval(to))?);
                     next_out += 1;
                 }
-                if let Some(e) = event {
+                if let Some(e) = rebase {
+                    let (reference, q, u) = system.split(e.t, &e.y)?;
+                    let (r2, q2, u2) = system.rectify(&reference, &q, &u);
+                    t = e.t;
+                    y = system.join(&r2, &q2, &u2)?;
+                    rectifications.push(e.t);
+                    progress(t);
+                    continue 'segments;
+                }
+                if let Some(e) = stop {
                     let last = sample(e.t, &e.y)?;
                     let delta_m = delta(&system.root, &last.q).norm();
                     return Ok(RunResult {
@@ -195,15 +211,6 @@ where
             progress(t);
             if !more {
                 break 'segments;
-            }
-            if let Some(limit) = opts.rectify_above_m {
-                let (reference, q, u) = system.split(t, &y)?;
-                if delta(&system.root, &q).norm() > limit {
-                    let (r2, q2, u2) = system.rectify(&reference, &q, &u);
-                    y = system.join(&r2, &q2, &u2)?;
-                    rectifications.push(t);
-                    continue 'segments;
-                }
             }
         }
     }
