@@ -2,16 +2,8 @@
 
 use std::io::Read;
 
-/// Evaluate one model at one state (MODEL.md §6): q', u', A and w in SI units.
-///
-/// Reads a JSON request on standard input and writes one JSON object on standard output.
-/// Example:
-///
-///   echo '{"model": "rigid_body", "params": {"m": 100, "i1": 7.083, "i2": 11.333, "i3": 12.417},
-///          "t": 0, "reference": [0.8369, 0, 0, 0, 0, 0],
-///          "q": [0, 0, 0, 1, 0, 0, 0], "u": [0, 0, 0.001, 0, 0, 0]}' | kane derivative
+/// Arguments of `kane derivative` (none: the request comes on standard input).
 #[derive(clap::Args)]
-#[command(verbatim_doc_comment)]
 pub struct Args {}
 
 pub fn run(_: Args) -> Result<(), String> {

@@ -29,10 +29,19 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Evaluate one model at one state: q', u', A and w (JSON on stdin and stdout).
+    #[command(
+        after_help = "Example:\n  echo '{\"model\": \"rigid_body\", \"params\": {\"m\": 100, \"i1\": 7.083, \"i2\": 11.333, \"i3\": 12.417},\n         \"t\": 0, \"reference\": [0.8369, 0, 0, 0, 0, 0], \"q\": [0, 0, 0, 1, 0, 0, 0], \"u\": [0, 0, 0.001, 0, 0, 0]}' \\\n    | kane derivative"
+    )]
     Derivative(derivative::Args),
     /// Run a coupled orbit-attitude scenario: trajectory.csv, summary.json and plots.
+    #[command(
+        after_help = "Writes DIR/trajectory.csv (time, 3-2-1 and 3-2-3 angles, joint angles, delta, u, monitors),\nDIR/summary.json and DIR/*.png. Scenario schema: README, section 'Scenario files'.\n\nExample:\n  kane run scenarios/v1_rigid_az5000_perturbed.json --out out/v1"
+    )]
     Run(run::Args),
     /// Run the paper's case studies from scenarios/ and write their figures.
+    #[command(
+        after_help = "Each scenario's results go to DIR/<scenario>/, the paper's figure sets to DIR/figures/.\n\nExample:\n  kane paper --out out/paper"
+    )]
     Paper(paper::Args),
     /// Compute one CR3BP periodic reference orbit (Earth-Moon).
     #[command(

@@ -9,14 +9,8 @@ use kane_models::simulation::Report;
 use crate::figures::{figures, Curves};
 use crate::run::{execute, load, write};
 
-/// Run the paper's case studies (Sections V.I, V.II, VI.II) and write their figures.
-///
-/// Each scenario's results go to DIR/<scenario>/; the combined figures (the paper's
-/// Figs. 5-7, 9-11, 12-15, 16-19 and 24) go to DIR/figures/. Example:
-///
-///   kane paper --out out/paper
+/// Arguments of `kane paper` (help text and example: `main.rs`).
 #[derive(clap::Args)]
-#[command(verbatim_doc_comment)]
 pub struct Args {
     /// Output directory.
     #[arg(long)]

@@ -6,16 +6,8 @@ use indicatif::{ProgressBar, ProgressStyle};
 use kane_models::scenario::Scenario;
 use kane_models::simulation::{run_scenario, Report};
 
-/// Run a coupled orbit-attitude scenario and write its results.
-///
-/// Writes DIR/trajectory.csv (time in s and revolutions, 3-2-1 and 3-2-3 Euler angles of b
-/// relative to a in degrees, unwrapped, joint angles, delta in km, u, monitors),
-/// DIR/summary.json (final state, extremes, monitor drifts, steps, wall time) and PNG plots.
-/// Example:
-///
-///   kane run scenarios/v1_rigid_small_halos_az5000_perturbed.json --out out/v1
+/// Arguments of `kane run` (help text and example: `main.rs`).
 #[derive(clap::Args)]
-#[command(verbatim_doc_comment)]
 pub struct Args {
     /// The scenario file (JSON; see the README for the schema).
     pub scenario: PathBuf,
