@@ -47,8 +47,8 @@ pub struct Equations {
     /// Mass (kg) and inertia matrix about the center of mass (kg m^2, body frame) per body.
     pub masses: Vec<Id>,
     pub inertias: Vec<Mat3>,
-    /// Partial velocities `v_ik` and partial angular velocities `w_ik`, body frame, per body
-    /// and speed.
+    /// Partial velocities `v_ik` (root-body frame) and partial angular velocities `w_ik` (body
+    /// frame), per body and speed.
     pub partial_velocities: Vec<Vec<Vec3>>,
     pub partial_angular_velocities: Vec<Vec<Vec3>>,
 }
@@ -58,8 +58,9 @@ pub fn load_symbol(body: usize, component: usize) -> Symbol {
     Symbol::new(SymbolKind::Input, 6 * body + component)
 }
 
-/// Per-body state while walking the tree; all components in the body's own frame except
-/// `position`, which is r^{i*/root*} in the root body's frame.
+/// Per-body state while walking the tree: angular quantities in the body's own frame (where
+/// its inertia is constant), translational ones (`velocity`, `accel`, and `position` =
+/// r^{i*/root*}) in the root body's frame, the paper's common basis (Section IV).
 #[derive(Clone, Copy)]
 struct State {
     frame: FrameId,
@@ -119,6 +120,13 @@ impl Builder<'_> {
     fn centripetal(&mut self, omega: Vec3, r: Vec3) -> Vec3 {
         let w_r = self.cross(omega, r);
         self.cross(omega, w_r)
+    }
+
+    /// Components in frame `to` of a vector given in frame `from`.
+    fn in_frame(&mut self, from: FrameId, v: Vec3, to: FrameId) -> Vec3 {
+        self.frames
+            .express(&mut self.g, Vector { frame: from, c: v }, to)
+            .c
     }
 
     fn child_components(&mut self, frame: FrameId, parent: FrameId, v: Vec3) -> Vec3 {
@@ -244,30 +252,33 @@ impl Builder<'_> {
             (omega_p, alpha_p)
         };
 
-        // Joint point velocity and acceleration remainder, parent frame.
-        let w_r = self.cross(parent.omega, r_j);
-        let mut v_j = self.add(parent.velocity, w_r);
+        // Joint point velocity and acceleration remainder: the parent's terms are formed in the
+        // parent frame and added in the root frame, where the root's speeds are unit vectors.
+        let mut dv = self.cross(parent.omega, r_j);
         let a_r = self.cross(parent.alpha, r_j);
         let cent = self.centripetal(parent.omega, r_j);
-        let mut a_j = self.add(parent.accel, a_r);
-        a_j = self.add(a_j, cent);
+        let mut da = self.add(a_r, cent);
         if prismatic {
-            v_j = self.add(v_j, axis_rate);
+            dv = self.add(dv, axis_rate);
             let coriolis = self.cross(parent.omega, axis_rate);
             let two = self.g.int(2);
             let coriolis = self.g.vscale(two, coriolis);
-            a_j = self.add(a_j, coriolis);
+            da = self.add(da, coriolis);
         }
+        let dv = self.in_frame(parent.frame, dv, root_frame);
+        let da = self.in_frame(parent.frame, da, root_frame);
+        let v_j = self.add(parent.velocity, dv);
+        let a_j = self.add(parent.accel, da);
 
-        // Child center of mass, child frame.
-        let v_j_c = self.child_components(frame, parent.frame, v_j);
+        // Child center of mass: child-frame terms, then into the root frame.
         let w_j = self.cross(omega, to_child);
-        let velocity = self.add(v_j_c, w_j);
-        let a_j_c = self.child_components(frame, parent.frame, a_j);
         let al_j = self.cross(alpha, to_child);
         let cent = self.centripetal(omega, to_child);
-        let accel = self.add(a_j_c, al_j);
-        let accel = self.add(accel, cent);
+        let ac = self.add(al_j, cent);
+        let w_j = self.in_frame(frame, w_j, root_frame);
+        let ac = self.in_frame(frame, ac, root_frame);
+        let velocity = self.add(v_j, w_j);
+        let accel = self.add(a_j, ac);
 
         // Position relative to the root's center of mass, root frame.
         let r_j_root = self
@@ -412,8 +423,19 @@ pub fn derive(model: &Model) -> Result<Equations, DerivationError> {
             let name = format!("M_{}_{}", model.bodies[i].name, c + 1);
             g.symbol(load_symbol(i, c + 3), &name)
         });
+        let f_root = b
+            .frames
+            .express(
+                g,
+                Vector {
+                    frame: s.frame,
+                    c: f,
+                },
+                root_frame,
+            )
+            .c;
         let ma = g.vscale(masses[i], s.accel);
-        force_minus_inertia.push(g.vsub(f, ma));
+        force_minus_inertia.push(g.vsub(f_root, ma));
         let i_alpha = g.mat_vec(&inertias[i], s.alpha);
         let i_omega = g.mat_vec(&inertias[i], s.omega);
         let gyro = g.cross(s.omega, i_omega);
@@ -471,18 +493,7 @@ pub fn derive(model: &Model) -> Result<Equations, DerivationError> {
         // d^a/dt delta = C_ab v^{G*/O} - omega^{n a} x delta, v^{G*/O} = sum m_i v_i / m_t.
         let mut v_g = g.vec_zero();
         for (i, s) in states.iter().enumerate() {
-            let v = b
-                .frames
-                .express(
-                    g,
-                    Vector {
-                        frame: s.frame,
-                        c: s.velocity,
-                    },
-                    root_frame,
-                )
-                .c;
-            let mv = g.vscale(masses[i], v);
+            let mv = g.vscale(masses[i], s.velocity);
             v_g = g.vadd(v_g, mv);
         }
         let v_g = g.vscale(inv_mass, v_g);
@@ -546,7 +557,17 @@ pub fn derive(model: &Model) -> Result<Equations, DerivationError> {
             position,
             dcm,
             angular_velocity: s.omega,
-            velocity: s.velocity,
+            velocity: b
+                .frames
+                .express(
+                    g,
+                    Vector {
+                        frame: root_frame,
+                        c: s.velocity,
+                    },
+                    s.frame,
+                )
+                .c,
         });
     }
 
