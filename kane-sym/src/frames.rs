@@ -418,4 +418,65 @@ mod tests {
         }
         assert_eq!(t.name(there.frame), "s");
     }
+
+    #[test]
+    fn frame_aware_operations_agree_in_every_frame() {
+        // a . b, a x b and D . a computed with operands in different frames match the same
+        // operations done after expressing everything in one frame.
+        let mut g = Graph::new();
+        let mut t = FrameTree::new();
+        let a = t.add_root("a");
+        let x = coord(&mut g, 0);
+        let y = coord(&mut g, 1);
+        let rb = Rotation::about_axis(&mut g, 2, x);
+        let b = t.add("b", a, rb);
+        let rc = Rotation::about_axis(&mut g, 0, y);
+        let c = t.add("c", b, rc);
+        let (one, two) = (g.one(), g.int(2));
+        let u = Vector {
+            frame: b,
+            c: [one, x, two],
+        };
+        let v = Vector {
+            frame: c,
+            c: [y, one, x],
+        };
+        let d = Dyadic {
+            frame: c,
+            m: [[two, one, x], [one, y, one], [x, one, two]],
+        };
+        let dot = t.dot_vectors(&mut g, u, v);
+        let sum = t.add_vectors(&mut g, u, v);
+        let cross = t.cross_vectors(&mut g, u, v);
+        let du = d.dot(&mut g, &t, u);
+        let (ua, va) = (t.express(&mut g, u, a), t.express(&mut g, v, a));
+        let dot_a = g.dot(ua.c, va.c);
+        let cross_a = g.cross(ua.c, va.c);
+        let sum_a = g.vadd(ua.c, va.c);
+        let vals = [0.4, -1.1];
+        let mut ev = Evaluator::new(&g, |s: Symbol| vals[s.index as usize]);
+        assert!((ev.eval(dot) - ev.eval(dot_a)).abs() < 1e-14);
+        let in_a = |ev: &mut Evaluator<_>, w: Vector| -> Vec<f64> {
+            w.c.iter().map(|&i| ev.eval(i)).collect()
+        };
+        let (s1, c1) = (t.express(&mut g, sum, a), t.express(&mut g, cross, a));
+        let mut ev = Evaluator::new(&g, |s: Symbol| vals[s.index as usize]);
+        for k in 0..3 {
+            assert!((in_a(&mut ev, s1)[k] - ev.eval(sum_a[k])).abs() < 1e-14);
+            assert!((in_a(&mut ev, c1)[k] - ev.eval(cross_a[k])).abs() < 1e-14);
+        }
+        // D . u with D in c: compare with the matrix product done numerically in c.
+        let uc = t.express(&mut g, u, c);
+        let mut ev = Evaluator::new(&g, |s: Symbol| vals[s.index as usize]);
+        let m = [
+            [2.0, 1.0, vals[0]],
+            [1.0, vals[1], 1.0],
+            [vals[0], 1.0, 2.0],
+        ];
+        let ucv: Vec<f64> = uc.c.iter().map(|&i| ev.eval(i)).collect();
+        for r in 0..3 {
+            let want: f64 = (0..3).map(|k| m[r][k] * ucv[k]).sum();
+            assert!((ev.eval(du.c[r]) - want).abs() < 1e-14);
+        }
+    }
 }

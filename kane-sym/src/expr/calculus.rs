@@ -48,14 +48,6 @@ impl Graph {
         self.diff_memo(id, var, &mut memo)
     }
 
-    /// Partial derivatives of several expressions with respect to one symbol, sharing the memo.
-    pub fn diff_all(&mut self, ids: &[Id], var: Symbol) -> Vec<Id> {
-        let mut memo = HashMap::new();
-        ids.iter()
-            .map(|&i| self.diff_memo(i, var, &mut memo))
-            .collect()
-    }
-
     fn diff_memo(&mut self, id: Id, var: Symbol, memo: &mut HashMap<Id, Id>) -> Id {
         if let Some(&d) = memo.get(&id) {
             return d;
