@@ -474,9 +474,9 @@ mod tests {
             [vals[0], 1.0, 2.0],
         ];
         let ucv: Vec<f64> = uc.c.iter().map(|&i| ev.eval(i)).collect();
-        for r in 0..3 {
-            let want: f64 = (0..3).map(|k| m[r][k] * ucv[k]).sum();
-            assert!((ev.eval(du.c[r]) - want).abs() < 1e-14);
+        for (row, &out) in m.iter().zip(&du.c) {
+            let want: f64 = row.iter().zip(&ucv).map(|(a, b)| a * b).sum();
+            assert!((ev.eval(out) - want).abs() < 1e-14);
         }
     }
 }
