@@ -25,7 +25,7 @@ use std::str::FromStr;
 /// Branch of a halo family.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Branch {
-    /// z > 0 at the perpendicular crossing with the smaller x.
+    /// The apex (largest |z|) above the plane, z > 0.
     Northern,
     /// The mirror image of the northern branch.
     Southern,
@@ -272,7 +272,12 @@ pub fn halo_orbit(
     halo_member(&curve, point, branch, az)
 }
 
-/// A member of a (northern) halo curve on the requested branch.
+/// A member of a halo curve on the requested branch.
+///
+/// Northern means the orbit's apex (its largest |z|) lies above the plane, z > 0 (Howell's
+/// convention, and the one behind NASA's "southern" L2 NRHO). The state stays at the smaller-x
+/// crossing. About L1 the apex is that crossing, so z0 > 0 there as issue 3 states; about L2 the
+/// apex is the half-period crossing (larger x), so a northern L2 halo has z0 < 0 (see README).
 pub fn halo_member(
     curve: &Curve,
     point: LibrationPoint,
@@ -280,8 +285,13 @@ pub fn halo_member(
     az: f64,
 ) -> Result<PeriodicOrbit, OrbitError> {
     let orbit = member_of_size(curve, point, az)?;
-    // The convention is fixed at the smaller-x crossing: northern means z > 0 there.
-    if (orbit.state0[2] < 0.0) == (branch == Branch::Northern) {
+    let half = sweep(&orbit.dynamics, &orbit.state0, 0.5 * orbit.period)?.end;
+    let apex_z = if half[2].abs() > orbit.state0[2].abs() {
+        half[2]
+    } else {
+        orbit.state0[2]
+    };
+    if (apex_z < 0.0) == (branch == Branch::Northern) {
         Ok(orbit.mirrored())
     } else {
         Ok(orbit)

@@ -150,3 +150,37 @@ fn dopri5_confirms_a_halo_and_the_sail_symmetry() {
         sail.stability_index
     );
 }
+
+#[test]
+fn northern_halos_have_their_apex_above_the_plane() {
+    // About L1 the apex is the smaller-x crossing (z0 = +Az); about L2 it is the half-period
+    // crossing, so the northern L2 halo starts below the plane.
+    let m = Cr3bp::default();
+    for (point, z0_positive) in [(LibrationPoint::L1, true), (LibrationPoint::L2, false)] {
+        for branch in [Branch::Northern, Branch::Southern] {
+            let o = halo_orbit(&m, point, branch, 10_000.0).unwrap();
+            let half = sweep(&o.dynamics, &o.state0, 0.5 * o.period).unwrap().end;
+            let apex = if half[2].abs() > o.state0[2].abs() {
+                half[2]
+            } else {
+                o.state0[2]
+            };
+            assert!(
+                (apex.abs() - o.max_abs_z).abs() < 1e-9,
+                "{point:?}: the apex is a crossing"
+            );
+            assert_eq!(
+                apex > 0.0,
+                branch == Branch::Northern,
+                "{point:?} {branch:?}"
+            );
+            let north = branch == Branch::Northern;
+            assert_eq!(
+                o.state0[2] > 0.0,
+                z0_positive == north,
+                "{point:?} {branch:?} z0 {}",
+                o.state0[2]
+            );
+        }
+    }
+}
