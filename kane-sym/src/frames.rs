@@ -409,8 +409,8 @@ mod tests {
         };
         let there = t.express(&mut g, v, s);
         let back = t.express(&mut g, there, r);
-        let n = 0.5f64.sqrt();
-        let vals = [0.1, -0.2, 0.3, (1.0f64 - 0.14).sqrt() * n / n, 0.9];
+        // Unit Euler parameters (0.1, -0.2, 0.3, sqrt(0.86)) and beta = 0.9.
+        let vals = [0.1, -0.2, 0.3, 0.86f64.sqrt(), 0.9];
         let mut ev = Evaluator::new(&g, |sym: Symbol| vals[sym.index as usize]);
         for k in 0..3 {
             let (x, y) = (ev.eval(v.c[k]), ev.eval(back.c[k]));

@@ -253,7 +253,7 @@ fn evaluate<const NQ: usize, const NU: usize, const NB: usize, M: KaneModel<NQ, 
     let mass = model.mass_properties();
     let kinematics = model.kinematics(&q, &u);
     let loads = body_loads(t, &reference, &kinematics, &mass, &env);
-    let (qdot, udot) = model.derivatives(&q, &u, |k| body_loads(t, &reference, k, &mass, &env));
+    let (qdot, udot) = model.derivatives(&q, &u, |_| loads);
     let a = model.mass_matrix(&q);
     let w = model.forcing(&q, &u, &loads);
     let response = Response {
@@ -281,16 +281,7 @@ fn evaluate<const NQ: usize, const NU: usize, const NB: usize, M: KaneModel<NQ, 
 /// Evaluates a parsed request.
 pub fn derivative(request: &Request) -> Result<Response, Error> {
     match request.model.as_str() {
-        "rigid_body" => evaluate(
-            RigidBody {
-                omega: 0.0,
-                m: 0.0,
-                i1: 0.0,
-                i2: 0.0,
-                i3: 0.0,
-            },
-            request,
-        ),
+        "rigid_body" => evaluate(RigidBody::zeroed(), request),
         "two_body" => evaluate(TwoBody::zeroed(), request),
         other => Err(Error::UnknownModel(other.to_string())),
     }

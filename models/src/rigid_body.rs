@@ -27,3 +27,16 @@ pub struct RigidBody {
     pub i2: f64,
     pub i3: f64,
 }
+
+impl RigidBody {
+    /// Every parameter zero, to be filled in by name (e.g. from a request).
+    pub fn zeroed() -> RigidBody {
+        RigidBody {
+            omega: 0.0,
+            m: 0.0,
+            i1: 0.0,
+            i2: 0.0,
+            i3: 0.0,
+        }
+    }
+}

@@ -606,28 +606,8 @@ pub fn run_scenario(
     let integrated = s.reference_mode == ReferenceMode::Integrated;
     let zero_two = TwoBody::zeroed();
     match (s.model.kind.as_str(), integrated) {
-        ("rigid_body", true) => run_model::<_, 7, 6, 1, 19>(
-            RigidBody {
-                omega: 0.0,
-                m: 0.0,
-                i1: 0.0,
-                i2: 0.0,
-                i3: 0.0,
-            },
-            s,
-            progress,
-        ),
-        ("rigid_body", false) => run_model::<_, 7, 6, 1, 13>(
-            RigidBody {
-                omega: 0.0,
-                m: 0.0,
-                i1: 0.0,
-                i2: 0.0,
-                i3: 0.0,
-            },
-            s,
-            progress,
-        ),
+        ("rigid_body", true) => run_model::<_, 7, 6, 1, 19>(RigidBody::zeroed(), s, progress),
+        ("rigid_body", false) => run_model::<_, 7, 6, 1, 13>(RigidBody::zeroed(), s, progress),
         ("two_body", true) => run_model::<_, 8, 7, 2, 21>(zero_two, s, progress),
         ("two_body", false) => run_model::<_, 8, 7, 2, 15>(zero_two, s, progress),
         ("locked_two_body", true) => {

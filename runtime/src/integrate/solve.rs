@@ -2,7 +2,7 @@
 
 use super::error::{IntegrateError, RhsError};
 use super::events::{next_event, Crossing, Direction, Event};
-use super::method::{Fallible, Method, Plain};
+use super::method::{Fallible, Method, Plain, Rhs};
 use super::stepper::{Options, Stats, Stepper};
 use nalgebra::SVector;
 
@@ -30,7 +30,19 @@ where
     M: Method<N>,
     F: FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
 {
-    let mut stepper = Stepper::new(method, Plain::new(f), t0, y0, t_end, opts)?;
+    to_end(method, Plain::new(f), t0, y0, t_end, opts)
+}
+
+/// Steps `rhs` from `(t0, y0)` to `t_end`.
+fn to_end<const N: usize, M: Method<N>, R: Rhs<N>>(
+    method: M,
+    rhs: R,
+    t0: f64,
+    y0: SVector<f64, N>,
+    t_end: f64,
+    opts: &Options<N>,
+) -> Result<Solution<N>, IntegrateError> {
+    let mut stepper = Stepper::new(method, rhs, t0, y0, t_end, opts)?;
     while stepper.step()? {}
     Ok(Solution {
         t: stepper.t(),
@@ -52,13 +64,7 @@ where
     M: Method<N>,
     F: FnMut(f64, &SVector<f64, N>) -> Result<SVector<f64, N>, RhsError>,
 {
-    let mut stepper = Stepper::new(method, Fallible::new(f), t0, y0, t_end, opts)?;
-    while stepper.step()? {}
-    Ok(Solution {
-        t: stepper.t(),
-        y: *stepper.y(),
-        stats: stepper.stats(),
-    })
+    to_end(method, Fallible::new(f), t0, y0, t_end, opts)
 }
 
 /// Integrate until the first sign change of `g` in `direction`, or `t_end` if there is none.
