@@ -57,6 +57,7 @@ where
                 loads: Loads {
                     force: std::array::from_fn(|b| v(6 * b)),
                     torque: std::array::from_fn(|b| v(6 * b + 3)),
+                    joint: [],
                 },
             }
         })

@@ -516,6 +516,18 @@ fn joint_state<M, const NQ: usize, const NU: usize, const NB: usize>(
 where
     M: KaneModel<NQ, NU, NB>,
 {
+    if let Some(j) = M::JOINTS.iter().find(|j| j.kind == JointType::Spherical) {
+        return Err(Error::key(
+            "model.kind",
+            format!(
+                "model `{}` has a spherical joint (`{}` -> `{}`): scenario files cannot set its \
+                 Euler parameters yet; fly it from Rust (`kane_runtime::coupled`)",
+                s.model.kind,
+                M::BODY_NAMES[j.parent],
+                M::BODY_NAMES[j.child]
+            ),
+        ));
+    }
     let keys = joint_keys::<M, NQ, NU, NB>();
     let (mut q, mut u) = (SVector::zeros(), SVector::zeros());
     for (key, &value) in &s.initial.joints {

@@ -12,7 +12,7 @@ use crate::expr::{Graph, Id, Node, OpCounts, Rational, Symbol, SymbolKind};
 use crate::frames::{Mat3, Vec3};
 use crate::jacobian::{derive_jacobian, JacobianEquations};
 use crate::kane::Equations;
-use crate::model::{JointKind, Model, Reference, ValueRef};
+use crate::model::{JointAxis, JointKind, Model, Reference, ValueRef};
 
 /// The path the generated code uses for the runtime crate.
 fn runtime() -> TokenStream {
@@ -32,8 +32,19 @@ fn leaf_ident(model: &Model, s: Symbol) -> proc_macro2::Ident {
         SymbolKind::Coordinate => format_ident!("q_{}", model.q_names[i]),
         SymbolKind::Speed => format_ident!("u_{}", model.u_names[i]),
         SymbolKind::Time => format_ident!("time"),
-        SymbolKind::Input => format_ident!("load_{}_{}", i / 6, i % 6),
+        SymbolKind::Input => match actuator_index(model, s) {
+            Some(a) => format_ident!("actuator_{}", model.actuators[a]),
+            None => format_ident!("load_{}_{}", i / 6, i % 6),
+        },
+        SymbolKind::Constant => format_ident!("c_{i}"),
     }
+}
+
+/// The actuator input a symbol stands for (input symbols after the body loads' 6 NB).
+fn actuator_index(model: &Model, s: Symbol) -> Option<usize> {
+    let i = s.index as usize;
+    let nb = model.bodies.len();
+    (s.kind == SymbolKind::Input && i >= 6 * nb).then(|| i - 6 * nb)
 }
 
 /// Straight-line code for a set of roots, emitted in stages.
@@ -355,27 +366,26 @@ fn bind_state(model: &Model, s: Symbol) -> TokenStream {
         SymbolKind::Coordinate => quote!(q[#i]),
         SymbolKind::Speed => quote!(u[#i]),
         SymbolKind::Time => quote!(0.0f64),
-        SymbolKind::Input => {
-            let (b, c) = (i / 6, i % 6);
-            if c < 3 {
-                quote!(loads.force[#b][#c])
-            } else {
-                let c = c - 3;
-                quote!(loads.torque[#b][#c])
-            }
+        SymbolKind::Input => load_input(model, s, quote!(loads)),
+        SymbolKind::Constant => {
+            let c = Literal::f64_suffixed(model.constants[i]);
+            quote!(#c)
         }
     }
 }
 
-/// The load inputs' bindings after the loads closure has run (`__loads`).
-fn bind_loads(s: Symbol) -> TokenStream {
+/// A load input of `loads`: a body's force or torque component, or an actuator input.
+fn load_input(model: &Model, s: Symbol, loads: TokenStream) -> TokenStream {
+    if let Some(a) = actuator_index(model, s) {
+        return quote!(#loads.joint[#a]);
+    }
     let i = s.index as usize;
     let (b, c) = (i / 6, i % 6);
     if c < 3 {
-        quote!(__loads.force[#b][#c])
+        quote!(#loads.force[#b][#c])
     } else {
         let c = c - 3;
-        quote!(__loads.torque[#b][#c])
+        quote!(#loads.torque[#b][#c])
     }
 }
 
@@ -389,9 +399,28 @@ struct Emit<'a> {
     nq: usize,
     nu: usize,
     nb: usize,
+    na: usize,
 }
 
 impl Emit<'_> {
+    /// `Loads<NB, NA>` (`Loads<NB>` without actuators).
+    fn loads_type(&self) -> TokenStream {
+        let (rt, nb, na) = (runtime(), self.nb, actuator_argument(self.na));
+        quote!(#rt::Loads<#nb #na>)
+    }
+
+    /// `LoadsJacobian<NQ, NU, NB, NA>`.
+    fn loads_jacobian_type(&self) -> TokenStream {
+        let (rt, nq, nu, nb) = (runtime(), self.nq, self.nu, self.nb);
+        let na = actuator_argument(self.na);
+        quote!(#rt::LoadsJacobian<#nq, #nu, #nb #na>)
+    }
+
+    /// The bindings of the leaves computed after the loads closure (`__loads`).
+    fn bind_loads(&self, s: Symbol) -> TokenStream {
+        load_input(self.model, s, quote!(__loads))
+    }
+
     /// Straight-line code for `roots` with every leaf bound by [`bind_state`].
     fn code(&self, roots: &[Id]) -> (Code<'_>, TokenStream) {
         let mut code = Code::new(&self.eq.graph, self.model, roots);
@@ -443,11 +472,12 @@ impl Emit<'_> {
     }
 
     fn forcing_fn(&self) -> TokenStream {
-        let (rt, nq, nu, nb) = (runtime(), self.nq, self.nu, self.nb);
+        let (rt, nq, nu) = (runtime(), self.nq, self.nu);
         let (code, body) = self.code(&self.eq.forcing);
         let out = svector(&code, &self.eq.forcing);
+        let loads_ty = self.loads_type();
         quote! {
-            fn forcing(&self, q: &#rt::nalgebra::SVector<f64, #nq>, u: &#rt::nalgebra::SVector<f64, #nu>, loads: &#rt::Loads<#nb>) -> #rt::nalgebra::SVector<f64, #nu> {
+            fn forcing(&self, q: &#rt::nalgebra::SVector<f64, #nq>, u: &#rt::nalgebra::SVector<f64, #nu>, loads: &#loads_ty) -> #rt::nalgebra::SVector<f64, #nu> {
                 #body
                 #out
             }
@@ -489,18 +519,19 @@ impl Emit<'_> {
         let (rt, nq, nu, nb) = (runtime(), self.nq, self.nu, self.nb);
         let (mut code, before) = self.staged(&self.value_roots());
         let kin = self.kinematics_array(&code);
-        let after = code.statements(&|id| self.depends[id.index()], &bind_loads);
+        let after = code.statements(&|id| self.depends[id.index()], &|s| self.bind_loads(s));
+        let loads_ty = self.loads_type();
         let qd = svector(&code, &self.eq.qdot);
         let ud = svector(&code, &self.eq.udot);
         quote! {
             fn derivatives<F>(&self, q: &#rt::nalgebra::SVector<f64, #nq>, u: &#rt::nalgebra::SVector<f64, #nu>, loads: F)
                 -> (#rt::nalgebra::SVector<f64, #nq>, #rt::nalgebra::SVector<f64, #nu>)
             where
-                F: ::core::ops::FnOnce(&[#rt::BodyKinematics; #nb]) -> #rt::Loads<#nb>,
+                F: ::core::ops::FnOnce(&[#rt::BodyKinematics; #nb]) -> #loads_ty,
             {
                 #before
                 let __kinematics: [#rt::BodyKinematics; #nb] = #kin;
-                let __loads: #rt::Loads<#nb> = loads(&__kinematics);
+                let __loads: #loads_ty = loads(&__kinematics);
                 #after
                 (#qd, #ud)
             }
@@ -532,9 +563,18 @@ impl Emit<'_> {
                 })
             })
             .collect();
-        let after = code.statements(&|id| self.depends[id.index()], &bind_loads);
+        let after = code.statements(&|id| self.depends[id.index()], &|s| self.bind_loads(s));
+        let (loads_ty, lj_ty, na) = (self.loads_type(), self.loads_jacobian_type(), self.na);
+        let na_arg = actuator_argument(na);
+        let joint_chain = (na > 0).then(|| {
+            quote! {
+                __udot_q += __udot_joint * __lj.joint_q;
+                __udot_u += __udot_joint * __lj.joint_u;
+            }
+        });
         let qd = svector(&code, &self.eq.qdot);
         let ud = svector(&code, &self.eq.udot);
+        let uj = rmatrix(&code, &jac.udot_actuators, na);
         let qq = rmatrix(&code, &jac.qdot_q, nq);
         let qu = rmatrix(&code, &jac.qdot_u, nu);
         let uq = rmatrix(&code, &jac.udot_q, nq);
@@ -551,22 +591,24 @@ impl Emit<'_> {
         let torques: Vec<TokenStream> = (0..nb).map(|b| load_block(b, 3)).collect();
         quote! {
             fn derivatives_with_jacobian<F>(&self, q: &#rt::nalgebra::SVector<f64, #nq>, u: &#rt::nalgebra::SVector<f64, #nu>, loads: F)
-                -> (#rt::nalgebra::SVector<f64, #nq>, #rt::nalgebra::SVector<f64, #nu>, #rt::Jacobian<#nq, #nu, #nb>)
+                -> (#rt::nalgebra::SVector<f64, #nq>, #rt::nalgebra::SVector<f64, #nu>, #rt::Jacobian<#nq, #nu, #nb #na_arg>)
             where
                 F: ::core::ops::FnOnce(&[#rt::BodyKinematics; #nb], &[#rt::KinematicsJacobian<#nq, #nu>; #nb])
-                    -> (#rt::Loads<#nb>, ::core::option::Option<#rt::LoadsJacobian<#nq, #nu, #nb>>),
+                    -> (#loads_ty, ::core::option::Option<#lj_ty>),
             {
                 #before
                 let __kinematics: [#rt::BodyKinematics; #nb] = #kin;
                 let __kinematics_jacobian: [#rt::KinematicsJacobian<#nq, #nu>; #nb] = [#(#kin_jac),*];
-                let (__loads, __loads_jacobian): (#rt::Loads<#nb>, ::core::option::Option<#rt::LoadsJacobian<#nq, #nu, #nb>>) =
+                let (__loads, __loads_jacobian): (#loads_ty, ::core::option::Option<#lj_ty>) =
                     loads(&__kinematics, &__kinematics_jacobian);
                 #after
                 let __udot_force: [#rt::nalgebra::SMatrix<f64, #nu, 3>; #nb] = [#(#forces),*];
                 let __udot_torque: [#rt::nalgebra::SMatrix<f64, #nu, 3>; #nb] = [#(#torques),*];
                 let mut __udot_q: #rt::nalgebra::SMatrix<f64, #nu, #nq> = #uq;
                 let mut __udot_u: #rt::nalgebra::SMatrix<f64, #nu, #nu> = #uu;
+                let __udot_joint: #rt::nalgebra::SMatrix<f64, #nu, #na> = #uj;
                 if let ::core::option::Option::Some(__lj) = __loads_jacobian {
+                    #joint_chain
                     // Blocks that are exactly zero (e.g. loads independent of the speeds) are
                     // skipped: a comparison instead of a matrix product.
                     for __b in 0..#nb {
@@ -586,7 +628,7 @@ impl Emit<'_> {
                 }
                 (#qd, #ud, #rt::Jacobian {
                     qdot_q: #qq, qdot_u: #qu, udot_q: __udot_q, udot_u: __udot_u,
-                    udot_force: __udot_force, udot_torque: __udot_torque,
+                    udot_force: __udot_force, udot_torque: __udot_torque, udot_joint: __udot_joint,
                 })
             }
         }
@@ -650,6 +692,9 @@ pub fn generate(model: &Model, eq: &mut Equations) -> Generated {
     let rt = runtime();
     let ident = &model.ident;
     let (nq, nu, nb) = (model.q_names.len(), model.u_names.len(), model.bodies.len());
+    let na = model.actuators.len();
+    let na_arg = actuator_argument(na);
+    let actuators = &model.actuators;
     let ops = operations(eq, &jac);
     let text = equations_text(model, eq, &ops);
     let name = ident.to_string();
@@ -662,6 +707,19 @@ pub fn generate(model: &Model, eq: &mut Equations) -> Generated {
     let joints = joints_tokens(model);
     let floating = floating_root_tokens(model);
     let (nx, ns) = (6 + nq + nu, nq + nu);
+    // The generic runners (scenarios, registries) drive models without actuator inputs only.
+    let sizes = (na == 0).then(|| {
+        quote! {
+            impl #rt::ModelSizes for #ident {
+                const NQ: usize = #nq;
+                const NU: usize = #nu;
+                const NB: usize = #nb;
+                fn with_sizes<V: #rt::SizeVisitor<Self>>(visitor: V) -> V::Output {
+                    visitor.visit::<#nq, #nu, #nb, #nx, #ns>()
+                }
+            }
+        }
+    });
     let default_fields = model.fields.iter();
     let emit = Emit {
         model,
@@ -671,6 +729,7 @@ pub fn generate(model: &Model, eq: &mut Equations) -> Generated {
         nq,
         nu,
         nb,
+        na,
     };
     let (mp_fn, kin_fn, qdot_fn) = (
         emit.mass_properties_fn(),
@@ -690,7 +749,7 @@ pub fn generate(model: &Model, eq: &mut Equations) -> Generated {
     .map(op_count_tokens);
     let tokens = quote! {
         #[allow(clippy::all, unused_variables, non_snake_case, unused_parens)]
-        impl #rt::KaneModel<#nq, #nu, #nb> for #ident {
+        impl #rt::KaneModel<#nq, #nu, #nb #na_arg> for #ident {
             const NAME: &'static str = #name;
             const Q_NAMES: [&'static str; #nq] = [#(#q_names),*];
             const U_NAMES: [&'static str; #nu] = [#(#u_names),*];
@@ -698,6 +757,7 @@ pub fn generate(model: &Model, eq: &mut Equations) -> Generated {
             const PARAMETERS: &'static [&'static str] = &[#(#params),*];
             const REFERENCE: #rt::ReferenceFrame = #reference;
             const JOINTS: &'static [#rt::JointInfo] = &[#(#joints),*];
+            const ACTUATORS: [&'static str; #na] = [#(#actuators),*];
             const FLOATING_ROOT: ::core::option::Option<#rt::FloatingRoot> = #floating;
             const EQUATIONS: &'static str = #text;
             const OPERATIONS: #rt::Operations = #rt::Operations {
@@ -728,14 +788,7 @@ pub fn generate(model: &Model, eq: &mut Equations) -> Generated {
             #jac_fn
         }
 
-        impl #rt::ModelSizes for #ident {
-            const NQ: usize = #nq;
-            const NU: usize = #nu;
-            const NB: usize = #nb;
-            fn with_sizes<V: #rt::SizeVisitor<Self>>(visitor: V) -> V::Output {
-                visitor.visit::<#nq, #nu, #nb, #nx, #ns>()
-            }
-        }
+        #sizes
 
         /// Every field zero (`Default::default()`), to be filled in by name.
         impl ::core::default::Default for #ident {
@@ -766,17 +819,40 @@ fn reference_tokens(model: &Model) -> TokenStream {
                     let r = literal(r);
                     quote!(#rt::FrameRate::Literal(#r))
                 }
+                ValueRef::Constant(i) => {
+                    let r = Literal::f64_suffixed(model.constants[i]);
+                    quote!(#rt::FrameRate::Literal(#r))
+                }
             };
             quote!(#rt::ReferenceFrame::Rotating { axis: #axis, rate: #rate })
         }
     }
 }
 
+/// `, NA` after the sizes of a generic type or trait with actuators; nothing without (the
+/// parameter defaults to 0, so existing models' impls read as before).
+fn actuator_argument(na: usize) -> TokenStream {
+    if na == 0 {
+        TokenStream::new()
+    } else {
+        quote!(, #na)
+    }
+}
+
 /// One `JointInfo` per joint, in declaration order.
 fn joints_tokens(model: &Model) -> Vec<TokenStream> {
     let rt = runtime();
-    let none = quote!(::core::option::Option::None);
-    let some = |i: usize| quote!(::core::option::Option::Some(#i));
+    let option = |i: Option<usize>| match i {
+        Some(i) => quote!(::core::option::Option::Some(#i)),
+        None => quote!(::core::option::Option::None),
+    };
+    let axis_tokens = |axis: JointAxis| match axis {
+        JointAxis::Index(k) => {
+            let k = k + 1;
+            quote!(#rt::JointAxis::Frame(#k))
+        }
+        JointAxis::Vector { .. } => quote!(#rt::JointAxis::Vector),
+    };
     model
         .joints
         .iter()
@@ -788,11 +864,11 @@ fn joints_tokens(model: &Model) -> Vec<TokenStream> {
                     coordinate,
                     speed,
                 } => {
-                    let axis = axis + 1;
+                    let axis = axis_tokens(axis);
                     (
                         quote!(#rt::JointType::Revolute { axis: #axis }),
-                        some(coordinate),
-                        some(speed),
+                        Some(coordinate),
+                        Some(speed),
                     )
                 }
                 JointKind::Prismatic {
@@ -800,16 +876,26 @@ fn joints_tokens(model: &Model) -> Vec<TokenStream> {
                     coordinate,
                     speed,
                 } => {
-                    let axis = axis + 1;
+                    let axis = axis_tokens(axis);
                     (
                         quote!(#rt::JointType::Prismatic { axis: #axis }),
-                        some(coordinate),
-                        some(speed),
+                        Some(coordinate),
+                        Some(speed),
                     )
                 }
-                JointKind::Weld => (quote!(#rt::JointType::Weld), none.clone(), none.clone()),
+                JointKind::Spherical {
+                    orientation,
+                    angular,
+                } => (
+                    quote!(#rt::JointType::Spherical),
+                    Some(orientation[0]),
+                    Some(angular[0]),
+                ),
+                JointKind::Weld => (quote!(#rt::JointType::Weld), None, None),
             };
-            quote!(#rt::JointInfo { kind: #kind, parent: #parent, child: #child, coordinate: #coordinate, speed: #speed })
+            let (coordinate, speed) = (option(coordinate), option(speed));
+            let actuator = option(j.forces.actuator);
+            quote!(#rt::JointInfo { kind: #kind, parent: #parent, child: #child, coordinate: #coordinate, speed: #speed, actuator: #actuator })
         })
         .collect()
 }

@@ -80,6 +80,18 @@ impl Graph {
         let t = transpose(m);
         self.mat_vec(&t, v)
     }
+
+    /// The matrix product `a b`.
+    pub fn mat_mul(&mut self, a: &Mat3, b: &Mat3) -> Mat3 {
+        let bt = transpose(b);
+        let mut out = *a;
+        for (row, a_row) in out.iter_mut().zip(a) {
+            for (x, b_col) in row.iter_mut().zip(&bt) {
+                *x = self.dot(*a_row, *b_col);
+            }
+        }
+        out
+    }
 }
 
 /// The transpose `m^T`; for a direction-cosine matrix `C_ab` this is its inverse `C_ba`.
@@ -119,6 +131,33 @@ impl Rotation {
             cos: g.cos(angle),
             sin: g.sin(angle),
         }
+    }
+
+    /// A rotation by `angle` about the unit vector `n` (the same components in both frames),
+    /// right-handed: `C = cos(angle) 1 + (1 - cos(angle)) n n^T + sin(angle) [n x]`.
+    pub fn about_vector(g: &mut Graph, n: Vec3, angle: Id) -> Rotation {
+        let (c, s) = (g.cos(angle), g.sin(angle));
+        let one = g.one();
+        let versine = g.sub(one, c);
+        let zero = g.zero();
+        let skew = [[zero, n[2], n[1]], [n[2], zero, n[0]], [n[1], n[0], zero]];
+        // Signs of [n x]: [[0, -n3, n2], [n3, 0, -n1], [-n2, n1, 0]].
+        let sign = [[0, -1, 1], [1, 0, -1], [-1, 1, 0]];
+        let mut m = [[zero; 3]; 3];
+        for i in 0..3 {
+            for j in 0..3 {
+                let nn = g.mul(n[i], n[j]);
+                let mut parts = vec![g.mul(versine, nn)];
+                if i == j {
+                    parts.push(c);
+                } else {
+                    let sk = g.mul(s, skew[i][j]);
+                    parts.push(g.scale(sk, crate::expr::Rational::integer(sign[i][j])));
+                }
+                m[i][j] = g.sum(&parts);
+            }
+        }
+        Rotation::Matrix(m)
     }
 
     /// The direction cosines `C_ab` of docs/MODEL.md §3 from Euler parameters `(e1, e2, e3, e4)`,

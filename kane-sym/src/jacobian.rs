@@ -15,7 +15,7 @@
 
 use crate::expr::{Id, Symbol, SymbolKind};
 use crate::frames::Mat3;
-use crate::kane::{load_symbol, Equations};
+use crate::kane::{actuator_symbol, load_symbol, Equations};
 use crate::solve::ldlt_solve;
 
 /// Derivatives of one body's kinematics. `[component][variable]`.
@@ -46,6 +46,8 @@ pub struct JacobianEquations {
     pub udot_u: Vec<Vec<Id>>,
     /// du'/dL, columns `6 b + c` (force components 0..3, torque 3..6 of body b).
     pub udot_loads: Vec<Vec<Id>>,
+    /// du'/d(actuator inputs), one column per actuator.
+    pub udot_actuators: Vec<Vec<Id>>,
     /// Each body's kinematics Jacobian, in body order.
     pub kinematics: Vec<KinematicsJacobian>,
 }
@@ -60,6 +62,7 @@ impl JacobianEquations {
             &self.udot_q,
             &self.udot_u,
             &self.udot_loads,
+            &self.udot_actuators,
         ] {
             roots.extend(block.iter().flatten());
         }
@@ -159,6 +162,14 @@ pub fn derive_jacobian(eq: &mut Equations) -> JacobianEquations {
         }
     }
 
+    let na = eq.actuators;
+    let udot_actuators: Vec<Vec<Id>> = (0..na)
+        .map(|k| {
+            let dw = g.diff_all(&eq.forcing, actuator_symbol(nb, k));
+            ldlt_solve(g, &a, &dw)
+        })
+        .collect();
+
     // Kinematics per body: 18 entries (3 position, 9 dcm row-major, 3 omega, 3 velocity).
     let kinematics = (0..nb)
         .map(|b| {
@@ -194,6 +205,7 @@ pub fn derive_jacobian(eq: &mut Equations) -> JacobianEquations {
         udot_q: rows(&udot_q, nu),
         udot_u: rows(&udot_u, nu),
         udot_loads: rows(&udot_loads, nu),
+        udot_actuators: rows(&udot_actuators, nu),
         kinematics,
     }
 }

@@ -16,7 +16,7 @@
 
 use crate::expr::{Graph, Id, Rational, Symbol, SymbolKind};
 use crate::frames::{FrameId, FrameTree, Mat3, Rotation, Vec3, Vector};
-use crate::model::{Inertia, JointKind, Model, Reference, Root, ValueRef};
+use crate::model::{Inertia, JointAxis, JointKind, Model, Mount, Reference, Root, Turn, ValueRef};
 use crate::solve::ldlt_solve;
 
 /// What the generated code reports about each body (docs/MODEL.md §4).
@@ -55,6 +55,8 @@ pub struct Equations {
     /// components, indexed `[body][speed]` (dimensionless for a linear speed, m/rad for an
     /// angular one).
     pub partial_velocities: Vec<Vec<Vec3>>,
+    /// Number of joint actuator inputs (their symbols are [`actuator_symbol`]).
+    pub actuators: usize,
     /// Partial angular velocities `w_ik = ∂omega^{n i}/∂u_k` of each body, in its own frame,
     /// indexed `[body][speed]` (dimensionless for an angular speed, zero for a linear one).
     pub partial_angular_velocities: Vec<Vec<Vec3>>,
@@ -63,6 +65,11 @@ pub struct Equations {
 /// Symbols for the load inputs of body `b`: force components 0..3, torque components 3..6.
 pub fn load_symbol(body: usize, component: usize) -> Symbol {
     Symbol::new(SymbolKind::Input, 6 * body + component)
+}
+
+/// The symbol of actuator input `a` of a model with `bodies` bodies: after every body load.
+pub fn actuator_symbol(bodies: usize, a: usize) -> Symbol {
+    Symbol::new(SymbolKind::Input, 6 * bodies + a)
 }
 
 /// Per-body state while walking the tree: angular quantities in the body's own frame (where
@@ -93,6 +100,60 @@ impl Builder<'_> {
             ValueRef::Param(i) => {
                 let name = self.model.params[i].to_string();
                 self.g.symbol(Symbol::new(SymbolKind::Param, i), &name)
+            }
+            ValueRef::Constant(i) => self
+                .g
+                .symbol(Symbol::new(SymbolKind::Constant, i), &format!("c{i}")),
+        }
+    }
+
+    /// A mounting's rotation; `Identity` when there is none or it folds to the identity.
+    fn mount(&mut self, mount: Option<&Mount>) -> Rotation {
+        let m = match mount {
+            None => return Rotation::Identity,
+            Some(Mount::Matrix(m)) => m.map(|row| self.values(row)),
+            Some(Mount::Turns(turns)) => {
+                let mut m = Rotation::Identity.matrix(&mut self.g);
+                for t in turns {
+                    let r = match *t {
+                        Turn::Param { axis, angle } => {
+                            let x = self.value(ValueRef::Param(angle));
+                            Rotation::about_axis(&mut self.g, axis, x)
+                        }
+                        Turn::Fixed { axis, cos, sin } => Rotation::Axis {
+                            axis,
+                            cos: self.value(cos),
+                            sin: self.value(sin),
+                        },
+                    };
+                    let r = r.matrix(&mut self.g);
+                    m = self.g.mat_mul(&m, &r);
+                }
+                m
+            }
+        };
+        let identity = Rotation::Identity.matrix(&mut self.g);
+        if m == identity {
+            Rotation::Identity
+        } else {
+            Rotation::Matrix(m)
+        }
+    }
+
+    /// A joint's unit axis in its joint frame.
+    fn joint_axis(&mut self, axis: JointAxis) -> Vec3 {
+        match axis {
+            JointAxis::Index(k) => self.g.unit(k),
+            JointAxis::Vector { n, normalize } => {
+                let n = self.values(n);
+                if normalize {
+                    let n2 = self.g.dot(n, n);
+                    let len = self.g.sqrt(n2);
+                    let inv = self.g.powi(len, -1);
+                    self.g.vscale(inv, n)
+                } else {
+                    n
+                }
             }
         }
     }
@@ -197,67 +258,90 @@ impl Builder<'_> {
         }
     }
 
+    /// The child of joint `joint`. Frames: the parent's, the joint frame J fixed in it
+    /// (`frame`), the moving frame J' (turned by the joint), the child's (`child_frame`,
+    /// fixed in J'); the identity rotations of undeclared mountings cost nothing.
     fn child_state(&mut self, joint: usize, parent: State, root_frame: FrameId) -> State {
         let m = self.model;
         let j = &m.joints[joint];
         let name = m.bodies[j.child].name.clone();
         let s = self.values(j.at);
         let to_child = self.values(j.to_child);
-        let (rotation, axis, rate, displacement) = match j.kind {
+        let mount = self.mount(j.frame.as_ref());
+        let joint_frame = self.frames.add(&format!("{name}.J"), parent.frame, mount);
+        // The motion of J' relative to J; the axis (J components, the same in J'); the joint
+        // rate vector (J' components for a rotation, J components for a slide); the slide.
+        let (motion, rate, displacement) = match j.kind {
             JointKind::Revolute {
                 axis,
                 coordinate,
                 speed,
-            } => (
-                Rotation::about_axis(&mut self.g, axis, self.q[coordinate]),
-                Some(axis),
-                Some(self.u[speed]),
-                None,
-            ),
+            } => {
+                let q = self.q[coordinate];
+                let rotation = match axis {
+                    JointAxis::Index(k) => Rotation::about_axis(&mut self.g, k, q),
+                    JointAxis::Vector { .. } => {
+                        let n = self.joint_axis(axis);
+                        Rotation::about_vector(&mut self.g, n, q)
+                    }
+                };
+                let n = self.joint_axis(axis);
+                (rotation, Some(self.g.vscale(self.u[speed], n)), None)
+            }
             JointKind::Prismatic {
                 axis,
                 coordinate,
                 speed,
-            } => (
-                Rotation::Identity,
-                Some(axis),
-                Some(self.u[speed]),
-                Some(self.q[coordinate]),
-            ),
-            JointKind::Weld => (Rotation::Identity, None, None, None),
-        };
-        let frame = self.frames.add(&name, parent.frame, rotation);
-        // Joint axis times joint speed; same components in parent and child frames.
-        let axis_rate = match (axis, rate) {
-            (Some(k), Some(u)) => {
-                let e = self.g.unit(k);
-                self.g.vscale(u, e)
+            } => {
+                let n = self.joint_axis(axis);
+                let rate = self.g.vscale(self.u[speed], n);
+                let d = self.g.vscale(self.q[coordinate], n);
+                (Rotation::Identity, Some(rate), Some(d))
             }
-            _ => self.g.vec_zero(),
+            JointKind::Spherical {
+                orientation,
+                angular,
+            } => {
+                let e = orientation.map(|i| self.q[i]);
+                let rotation = Rotation::euler_parameters(&mut self.g, e);
+                (rotation, Some(angular.map(|i| self.u[i])), None)
+            }
+            JointKind::Weld => (Rotation::Identity, None, None),
         };
-        let revolute = matches!(j.kind, JointKind::Revolute { .. });
-        let prismatic = matches!(j.kind, JointKind::Prismatic { .. });
+        let moving = self.frames.add(&format!("{name}.J'"), joint_frame, motion);
+        let child_mount = self.mount(j.child_frame.as_ref());
+        let frame = self.frames.add(&name, moving, child_mount);
+        let rotates = matches!(
+            j.kind,
+            JointKind::Revolute { .. } | JointKind::Spherical { .. }
+        );
+        let slide_rate = match (rate, displacement) {
+            (Some(r), Some(_)) => Some(self.in_frame(joint_frame, r, parent.frame)),
+            _ => None,
+        };
 
         // Joint point relative to the parent's center of mass, parent frame.
-        let r_j = match (axis, displacement) {
-            (Some(k), Some(d)) => {
-                let e = self.g.unit(k);
-                let de = self.g.vscale(d, e);
-                self.add(s, de)
+        let r_j = match displacement {
+            Some(d) => {
+                let d = self.in_frame(joint_frame, d, parent.frame);
+                self.add(s, d)
             }
-            _ => s,
+            None => s,
         };
 
-        // Angular velocity and angular acceleration remainder, child frame.
-        let omega_p = self.child_components(frame, parent.frame, parent.omega);
-        let alpha_p = self.child_components(frame, parent.frame, parent.alpha);
-        let (omega, alpha) = if revolute {
-            let omega = self.add(omega_p, axis_rate);
-            let gyro = self.cross(omega_p, axis_rate);
-            (omega, self.add(alpha_p, gyro))
-        } else {
-            (omega_p, alpha_p)
+        // Angular velocity and angular acceleration remainder, in J', then the child frame.
+        let omega_p = self.child_components(moving, parent.frame, parent.omega);
+        let alpha_p = self.child_components(moving, parent.frame, parent.alpha);
+        let (omega, alpha) = match rate {
+            Some(rate) if rotates => {
+                let omega = self.add(omega_p, rate);
+                let gyro = self.cross(omega_p, rate);
+                (omega, self.add(alpha_p, gyro))
+            }
+            _ => (omega_p, alpha_p),
         };
+        let omega = self.in_frame(moving, omega, frame);
+        let alpha = self.in_frame(moving, alpha, frame);
 
         // Joint point velocity and acceleration remainder: the parent's terms are formed in the
         // parent frame and added in the root frame, where the root's speeds are unit vectors.
@@ -265,9 +349,9 @@ impl Builder<'_> {
         let a_r = self.cross(parent.alpha, r_j);
         let cent = self.centripetal(parent.omega, r_j);
         let mut da = self.add(a_r, cent);
-        if prismatic {
-            dv = self.add(dv, axis_rate);
-            let coriolis = self.cross(parent.omega, axis_rate);
+        if let Some(slide) = slide_rate {
+            dv = self.add(dv, slide);
+            let coriolis = self.cross(parent.omega, slide);
             let two = self.g.int(2);
             let coriolis = self.g.vscale(two, coriolis);
             da = self.add(da, coriolis);
@@ -314,6 +398,27 @@ impl Builder<'_> {
             position,
         }
     }
+}
+
+/// Euler-parameter rates from the angular speeds in the turning frame's own components
+/// (docs/MODEL.md §3, paper eqs. 11-13): e1' = (w1 e4 - w2 e3 + w3 e2) / 2, ...
+fn euler_parameter_rates(g: &mut Graph, e: [Id; 4], w: Vec3) -> [Id; 4] {
+    let [e1, e2, e3, e4] = e;
+    let [w1, w2, w3] = w;
+    let half = Rational::new(1, 2);
+    let mut kde = |terms: [(Id, Id, i128); 3]| {
+        let prods: Vec<(Id, Rational)> = terms
+            .iter()
+            .map(|&(w, e, s)| (g.mul(w, e), half.mul(Rational::integer(s))))
+            .collect();
+        g.linear_combination(&prods)
+    };
+    [
+        kde([(w1, e4, 1), (w2, e3, -1), (w3, e2, 1)]),
+        kde([(w1, e3, 1), (w2, e4, 1), (w3, e1, -1)]),
+        kde([(w1, e2, -1), (w2, e1, 1), (w3, e4, 1)]),
+        kde([(w1, e1, -1), (w2, e2, -1), (w3, e3, -1)]),
+    ]
 }
 
 /// An internal inconsistency (never a user error: analysis guarantees a valid tree).
@@ -502,21 +607,12 @@ impl Builder<'_> {
             ..
         } = model.root
         {
-            let [e1, e2, e3, e4] = orientation.map(|i| self.q[i]);
-            let [w1, w2, w3] = angular.map(|i| self.u[i]);
-            let half = Rational::new(1, 2);
-            let mut kde = |terms: [(Id, Id, i128); 3]| {
-                let prods: Vec<(Id, Rational)> = terms
-                    .iter()
-                    .map(|&(w, e, s)| (g.mul(w, e), half.mul(Rational::integer(s))))
-                    .collect();
-                g.linear_combination(&prods)
-            };
-            // docs/MODEL.md §3 (paper eqs. 11-13).
-            qdot[orientation[0]] = kde([(w1, e4, 1), (w2, e3, -1), (w3, e2, 1)]);
-            qdot[orientation[1]] = kde([(w1, e3, 1), (w2, e4, 1), (w3, e1, -1)]);
-            qdot[orientation[2]] = kde([(w1, e2, -1), (w2, e1, 1), (w3, e4, 1)]);
-            qdot[orientation[3]] = kde([(w1, e1, -1), (w2, e2, -1), (w3, e3, -1)]);
+            let e = orientation.map(|i| self.q[i]);
+            let w = angular.map(|i| self.u[i]);
+            let rates = euler_parameter_rates(g, e, w);
+            for (k, r) in orientation.iter().zip(rates) {
+                qdot[*k] = r;
+            }
             // d^a/dt delta = C_ab v^{G*/O} - omega^{n a} x delta, v^{G*/O} = sum m_i v_i / m_t.
             let mut v_g = g.vec_zero();
             for (i, s) in states.iter().enumerate() {
@@ -553,8 +649,60 @@ impl Builder<'_> {
             {
                 qdot[coordinate] = self.u[speed];
             }
+            if let JointKind::Spherical {
+                orientation,
+                angular,
+            } = j.kind
+            {
+                let e = orientation.map(|i| self.q[i]);
+                let w = angular.map(|i| self.u[i]);
+                let rates = euler_parameter_rates(&mut self.g, e, w);
+                for (k, r) in orientation.iter().zip(rates) {
+                    qdot[*k] = r;
+                }
+            }
         }
         (qdot, position_a)
+    }
+
+    /// Adds each joint's spring, damper and actuator to the forcing of its speed:
+    /// `-k (q - rest) - c u + T`. The joint's speed is its coordinate's rate and its partial
+    /// (angular) velocity is the joint axis on the child less the same on the parent, so the
+    /// generalized active force of an internal torque (or force) pair `T` along the axis is
+    /// exactly `T` (docs/MODEL.md §4).
+    fn joint_forces(&mut self, forcing: &mut [Id]) {
+        let model = self.model;
+        for j in &model.joints {
+            let (JointKind::Revolute {
+                coordinate, speed, ..
+            }
+            | JointKind::Prismatic {
+                coordinate, speed, ..
+            }) = j.kind
+            else {
+                continue;
+            };
+            let f = j.forces;
+            let mut parts = vec![forcing[speed]];
+            if let Some(k) = f.spring {
+                let k = self.value(k);
+                let rest = self.value(f.rest);
+                let stretch = self.g.sub(self.q[coordinate], rest);
+                let p = self.g.mul(k, stretch);
+                parts.push(self.g.neg(p));
+            }
+            if let Some(c) = f.damper {
+                let c = self.value(c);
+                let p = self.g.mul(c, self.u[speed]);
+                parts.push(self.g.neg(p));
+            }
+            if let Some(a) = f.actuator {
+                let name = format!("T_{}", model.actuators[a]);
+                let input = self.g.symbol(actuator_symbol(model.bodies.len(), a), &name);
+                parts.push(input);
+            }
+            forcing[speed] = self.g.sum(&parts);
+        }
     }
 
     /// What the loads need of each body (docs/MODEL.md §4).
@@ -647,7 +795,8 @@ pub fn derive(model: &Model) -> Result<Equations, DerivationError> {
         .collect();
     let partials = b.partials(&states)?;
     let mass_matrix = b.mass_matrix(&partials, &masses, &inertias);
-    let forcing = b.forcing(&states, &partials, &masses, &inertias, root_frame);
+    let mut forcing = b.forcing(&states, &partials, &masses, &inertias, root_frame);
+    b.joint_forces(&mut forcing);
     let (com, inv_mass) = b.center_of_mass(&states, &masses);
     let (qdot, position_a) =
         b.kinematic_equations(&states, &masses, inv_mass, (a, root_frame), omega_na);
@@ -665,6 +814,7 @@ pub fn derive(model: &Model) -> Result<Equations, DerivationError> {
         inertias,
         partial_velocities: pv,
         partial_angular_velocities: pw,
+        actuators: model.actuators.len(),
     })
 }
 

@@ -94,6 +94,7 @@ fn derive_gives_the_pendulums_equations() {
             _ => 0.0,
         },
         SymbolKind::Time => 0.0,
+        SymbolKind::Constant => m.constants[s.index as usize],
     });
     let a = ev.eval(eq.mass_matrix[0][0]);
     assert!((a - (mass * l * l + i3)).abs() < 1e-14, "A = {a}");

@@ -30,7 +30,7 @@ pub mod roots;
 pub use kane_derive::kane_model;
 pub use model::ParameterError;
 pub use model::{
-    BodyKinematics, FloatingRoot, FrameRate, Jacobian, JointInfo, JointType, KaneModel,
+    BodyKinematics, FloatingRoot, FrameRate, Jacobian, JointAxis, JointInfo, JointType, KaneModel,
     KinematicsJacobian, Loads, LoadsJacobian, MassProperties, ModelSizes, OpCount, Operations,
     ReferenceFrame, SizeVisitor,
 };

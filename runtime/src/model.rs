@@ -31,27 +31,35 @@ pub struct BodyKinematics {
     pub velocity: Vector3<f64>,
 }
 
-/// Loads on every body, both applied at the body's center of mass, body-frame components.
+/// Loads on every body, both applied at the body's center of mass, body-frame components, and
+/// the inputs of the model's `NA` joint actuators (declared `actuator = name` on a joint; none
+/// for most models, so `Loads<NB>` is `Loads<NB, 0>`).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Loads<const NB: usize> {
+pub struct Loads<const NB: usize, const NA: usize = 0> {
     /// F_i - m_i a^O (N): the force on body i less its mass times the reference point's
     /// inertial acceleration (the variational form of docs/MODEL.md §4).
     pub force: [Vector3<f64>; NB],
     /// M_i (N m): the torque about the body's center of mass.
     pub torque: [Vector3<f64>; NB],
+    /// The joint actuator inputs in [`KaneModel::ACTUATORS`] order: the torque (N m) a
+    /// revolute joint's motor applies to the child about the joint axis (and its reaction on
+    /// the parent), or the force (N) a prismatic joint's applies along its axis. Each is
+    /// exactly the generalized force of its joint's speed (docs/MODEL.md §4).
+    pub joint: [f64; NA],
 }
 
-impl<const NB: usize> Loads<NB> {
-    /// No force and no torque on any body.
+impl<const NB: usize, const NA: usize> Loads<NB, NA> {
+    /// No force and no torque on any body, no actuator input.
     pub fn zero() -> Self {
         Loads {
             force: [Vector3::zeros(); NB],
             torque: [Vector3::zeros(); NB],
+            joint: [0.0; NA],
         }
     }
 }
 
-impl<const NB: usize> Default for Loads<NB> {
+impl<const NB: usize, const NA: usize> Default for Loads<NB, NA> {
     fn default() -> Self {
         Loads::zero()
     }
@@ -84,7 +92,7 @@ pub struct KinematicsJacobian<const NQ: usize, const NU: usize> {
 /// and any direct dependence), body-frame components like the loads themselves. Row c of a
 /// block is load component c, column k the coordinate `q[k]` or speed `u[k]`.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct LoadsJacobian<const NQ: usize, const NU: usize, const NB: usize> {
+pub struct LoadsJacobian<const NQ: usize, const NU: usize, const NB: usize, const NA: usize = 0> {
     /// d F_i / dq (N per unit of each coordinate).
     pub force_q: [SMatrix<f64, 3, NQ>; NB],
     /// d F_i / du (N per unit of each speed).
@@ -93,9 +101,16 @@ pub struct LoadsJacobian<const NQ: usize, const NU: usize, const NB: usize> {
     pub torque_q: [SMatrix<f64, 3, NQ>; NB],
     /// d M_i / du (N m per unit of each speed).
     pub torque_u: [SMatrix<f64, 3, NU>; NB],
+    /// d (actuator inputs) / dq: row a is [`Loads::joint`]`[a]` (N m or N per unit of each
+    /// coordinate), e.g. a controller's gains.
+    pub joint_q: SMatrix<f64, NA, NQ>,
+    /// d (actuator inputs) / du.
+    pub joint_u: SMatrix<f64, NA, NU>,
 }
 
-impl<const NQ: usize, const NU: usize, const NB: usize> LoadsJacobian<NQ, NU, NB> {
+impl<const NQ: usize, const NU: usize, const NB: usize, const NA: usize>
+    LoadsJacobian<NQ, NU, NB, NA>
+{
     /// Loads that do not depend on the state (or whose dependence is to be ignored).
     pub fn zero() -> Self {
         LoadsJacobian {
@@ -103,11 +118,15 @@ impl<const NQ: usize, const NU: usize, const NB: usize> LoadsJacobian<NQ, NU, NB
             force_u: [SMatrix::zeros(); NB],
             torque_q: [SMatrix::zeros(); NB],
             torque_u: [SMatrix::zeros(); NB],
+            joint_q: SMatrix::zeros(),
+            joint_u: SMatrix::zeros(),
         }
     }
 }
 
-impl<const NQ: usize, const NU: usize, const NB: usize> Default for LoadsJacobian<NQ, NU, NB> {
+impl<const NQ: usize, const NU: usize, const NB: usize, const NA: usize> Default
+    for LoadsJacobian<NQ, NU, NB, NA>
+{
     fn default() -> Self {
         LoadsJacobian::zero()
     }
@@ -121,7 +140,7 @@ impl<const NQ: usize, const NU: usize, const NB: usize> Default for LoadsJacobia
 /// one) is chained in. The full (NQ+NU) x (NQ+NU) matrix is
 /// `[[qdot_q, qdot_u], [udot_q, udot_u]]`.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Jacobian<const NQ: usize, const NU: usize, const NB: usize> {
+pub struct Jacobian<const NQ: usize, const NU: usize, const NB: usize, const NA: usize = 0> {
     /// dq'/dq (1/s for the paper's coordinates).
     pub qdot_q: SMatrix<f64, NQ, NQ>,
     /// dq'/du (q' does not depend on the loads).
@@ -134,6 +153,9 @@ pub struct Jacobian<const NQ: usize, const NU: usize, const NB: usize> {
     pub udot_force: [SMatrix<f64, NU, 3>; NB],
     /// du'/dM_i: the response to body i's torque input (body-frame components, per N m).
     pub udot_torque: [SMatrix<f64, NU, 3>; NB],
+    /// du'/d(actuator inputs): column a is the response to [`Loads::joint`]`[a]` (per N m or
+    /// N).
+    pub udot_joint: SMatrix<f64, NU, NA>,
 }
 
 /// Floating-point operations of one generated function.
@@ -214,42 +236,61 @@ pub enum ReferenceFrame {
     },
 }
 
-/// What a joint is, with its axis (1, 2 or 3, in the parent's frame) where it has one.
+/// A joint's axis as declared: an axis of the joint frame (the parent's frame unless the joint
+/// declares `frame = ..`), or a direction vector in it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum JointAxis {
+    /// `axis = 1 | 2 | 3`.
+    Frame(usize),
+    /// `axis = [x, y, z]`, normalised.
+    Vector,
+}
+
+/// What a joint is, with its axis where it has one.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum JointType {
-    /// The child turns about the shared axis; its coordinate is an angle (rad).
+    /// The child turns about the axis; its coordinate is an angle (rad).
     Revolute {
-        /// 1, 2 or 3.
-        axis: usize,
+        /// The axis in the joint frame.
+        axis: JointAxis,
     },
-    /// The joint point slides along the parent's axis; its coordinate is a length (m).
+    /// The joint point slides along the axis; its coordinate is a length (m).
     Prismatic {
-        /// 1, 2 or 3.
-        axis: usize,
+        /// The axis in the joint frame.
+        axis: JointAxis,
     },
+    /// The child turns freely about the joint point: four coordinates (the Euler parameters
+    /// of the child's frame relative to the joint frame, scalar last) and three speeds
+    /// (omega of the child relative to the parent, child-frame components, rad/s), each set
+    /// consecutive in q and u from [`JointInfo::coordinate`] and [`JointInfo::speed`].
+    Spherical,
     /// The child is fixed to the parent.
     Weld,
 }
 
 /// One declared joint: its type, the bodies it joins (indices in
-/// [`KaneModel::BODY_NAMES`]) and its coordinate in q and speed in u (none for a weld).
+/// [`KaneModel::BODY_NAMES`]), its (first) coordinate in q and speed in u (none for a weld),
+/// and its actuator input if it has one.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct JointInfo {
-    /// Revolute, prismatic or weld, with the axis.
+    /// Revolute, prismatic, spherical or weld, with the axis.
     pub kind: JointType,
     /// Index of the parent body.
     pub parent: usize,
     /// Index of the child body.
     pub child: usize,
-    /// Index of the joint coordinate in q.
+    /// Index of the joint coordinate in q (the first of a spherical joint's four).
     pub coordinate: Option<usize>,
-    /// Index of the joint speed in u.
+    /// Index of the joint speed in u (the first of a spherical joint's three).
     pub speed: Option<usize>,
+    /// Index of the joint's actuator input in [`Loads::joint`], if it declares one.
+    pub actuator: Option<usize>,
 }
 
 /// A multibody model whose Kane's equations `A(q) u' = w(q, u, loads)` were derived at compile
-/// time by `#[kane_model]`. `NQ` coordinates, `NU` speeds, `NB` bodies.
-pub trait KaneModel<const NQ: usize, const NU: usize, const NB: usize> {
+/// time by `#[kane_model]`. `NQ` coordinates, `NU` speeds, `NB` bodies, `NA` joint actuator
+/// inputs (0 unless joints declare `actuator = ..`).
+pub trait KaneModel<const NQ: usize, const NU: usize, const NB: usize, const NA: usize = 0> {
     /// The struct's name.
     const NAME: &'static str;
     /// Names of the generalized coordinates, in state order.
@@ -264,6 +305,8 @@ pub trait KaneModel<const NQ: usize, const NU: usize, const NB: usize> {
     const REFERENCE: ReferenceFrame;
     /// The joints in declaration order.
     const JOINTS: &'static [JointInfo];
+    /// Names of the joint actuator inputs, in [`Loads::joint`] order.
+    const ACTUATORS: [&'static str; NA];
     /// The root's layout in q and u if it floats (`None` for a root fixed in `a`).
     const FLOATING_ROOT: Option<FloatingRoot>;
     /// The derived equations as straight-line text, with operation counts.
@@ -304,7 +347,7 @@ pub trait KaneModel<const NQ: usize, const NU: usize, const NB: usize> {
         &self,
         q: &SVector<f64, NQ>,
         u: &SVector<f64, NU>,
-        loads: &Loads<NB>,
+        loads: &Loads<NB, NA>,
     ) -> SVector<f64, NU>;
     /// q' and u' at a state. The loads are computed by `loads` from the body kinematics, so
     /// kinematics, loads and dynamics share one straight-line evaluation.
@@ -315,7 +358,7 @@ pub trait KaneModel<const NQ: usize, const NU: usize, const NB: usize> {
         loads: F,
     ) -> (SVector<f64, NQ>, SVector<f64, NU>)
     where
-        F: FnOnce(&[BodyKinematics; NB]) -> Loads<NB>;
+        F: FnOnce(&[BodyKinematics; NB]) -> Loads<NB, NA>;
     /// q', u' and their Jacobian with respect to q, u and the load inputs, in one
     /// straight-line evaluation that shares every common subexpression with the values.
     ///
@@ -330,12 +373,12 @@ pub trait KaneModel<const NQ: usize, const NU: usize, const NB: usize> {
         q: &SVector<f64, NQ>,
         u: &SVector<f64, NU>,
         loads: F,
-    ) -> (SVector<f64, NQ>, SVector<f64, NU>, Jacobian<NQ, NU, NB>)
+    ) -> (SVector<f64, NQ>, SVector<f64, NU>, Jacobian<NQ, NU, NB, NA>)
     where
         F: FnOnce(
             &[BodyKinematics; NB],
             &[KinematicsJacobian<NQ, NU>; NB],
-        ) -> (Loads<NB>, Option<LoadsJacobian<NQ, NU, NB>>);
+        ) -> (Loads<NB, NA>, Option<LoadsJacobian<NQ, NU, NB, NA>>);
 }
 
 /// A model's sizes as associated constants, and a way to call code generic over them.

@@ -173,6 +173,7 @@ fn check<const NQ: usize, const NU: usize, const NB: usize, M: KaneModel<NQ, NU,
         let loads = Loads {
             force: std::array::from_fn(|i| Vector3::from(fb[i])),
             torque: std::array::from_fn(|i| Vector3::from(applied.torque_body[i])),
+            joint: [],
         };
         let (_, udot) = model.derivatives(
             &SVector::from_column_slice(&q),

@@ -55,6 +55,7 @@ fn udot_is_invariant_under_mass_scaling() {
             let loads = Loads {
                 force: [accel[0] * mp[0].mass, accel[1] * mp[1].mass],
                 torque: [mp[0].inertia * alpha[0], mp[1].inertia * alpha[1]],
+                joint: [],
             };
             model.derivatives(&q, &u, |_| loads).1
         };

@@ -38,6 +38,7 @@ fn udot_matches_eulers_equations() {
         let loads = Loads {
             force: [Vector3::from(f)],
             torque: [Vector3::from(m)],
+            joint: [],
         };
         let (qdot, udot) = body.derivatives(&q, &u, |_| loads);
 
@@ -104,6 +105,7 @@ fn mass_matrix_and_forcing_are_the_split_of_udot() {
     let loads = Loads {
         force: [Vector3::new(1.0, 2.0, 3.0)],
         torque: [Vector3::new(0.1, 0.0, -0.1)],
+        joint: [],
     };
     let a = body.mass_matrix(&q);
     let w = body.forcing(&q, &u, &loads);

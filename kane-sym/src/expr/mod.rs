@@ -52,8 +52,10 @@ pub enum SymbolKind {
     Speed,
     /// Time.
     Time,
-    /// A run-time input (a load component).
+    /// A run-time input (a load component or a joint actuator input).
     Input,
+    /// A constant folded from literals at compile time (index into the model's constants).
+    Constant,
 }
 
 /// A leaf of the graph: a kind and an index within that kind.

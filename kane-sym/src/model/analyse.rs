@@ -10,9 +10,15 @@ use std::collections::HashMap;
 
 use syn::{Fields, Ident, ItemStruct};
 
-use super::declare::{Declarations, InertiaDecl, JointKindDecl, ReferenceDecl, RootDecl, Value};
+use super::declare::{
+    AngleDecl, AxisDecl, Declarations, InertiaDecl, JointForcesDecl, JointKindDecl, MountDecl,
+    ReferenceDecl, RootDecl, Value,
+};
 use super::suggest;
-use super::{Body, Inertia, Joint, JointKind, Model, Reference, Root, ValueRef};
+use super::{
+    Body, Inertia, Joint, JointAxis, JointForces, JointKind, Model, Mount, Reference, Root, Turn,
+    ValueRef,
+};
 use crate::ctxt::Ctxt;
 use crate::expr::Rational;
 
@@ -97,6 +103,10 @@ struct Names {
     used: HashMap<String, &'static str>,
     q: Vec<String>,
     u: Vec<String>,
+    /// Constants folded from literals.
+    constants: Vec<f64>,
+    /// Joint actuator inputs.
+    actuators: Vec<String>,
 }
 
 impl Names {
@@ -133,6 +143,19 @@ impl Names {
         PLACEHOLDER
     }
 
+    /// A value computed from literals: exact when it is 0, 1 or -1, folded otherwise.
+    fn folded(&mut self, x: f64) -> ValueRef {
+        match x {
+            0.0 => ValueRef::Number(Rational::ZERO),
+            1.0 => ValueRef::Number(Rational::ONE),
+            -1.0 => ValueRef::Number(Rational::MINUS_ONE),
+            _ => {
+                self.constants.push(x);
+                ValueRef::Constant(self.constants.len() - 1)
+            }
+        }
+    }
+
     fn values<const N: usize>(&mut self, cx: &mut Ctxt, v: &[Value; N]) -> [ValueRef; N] {
         v.each_ref().map(|x| self.value(cx, x))
     }
@@ -162,6 +185,13 @@ impl Names {
         self.claim(cx, name, "coordinate");
         self.q.push(name.to_string());
         self.q.len() - 1
+    }
+
+    fn actuator(&mut self, cx: &mut Ctxt, name: Option<&Ident>) -> Option<usize> {
+        let name = name?;
+        self.claim(cx, name, "actuator input");
+        self.actuators.push(name.to_string());
+        Some(self.actuators.len() - 1)
     }
 
     fn speed(&mut self, cx: &mut Ctxt, name: Option<&Ident>) -> usize {
@@ -314,10 +344,143 @@ struct JointTable {
     excused: Vec<bool>,
 }
 
+/// A joint axis: a literal direction is normalised here (exactly when its length is rational).
+fn joint_axis(cx: &mut Ctxt, names: &mut Names, axis: &AxisDecl) -> JointAxis {
+    let v = match axis {
+        AxisDecl::Index(a) => return JointAxis::Index(a.index),
+        AxisDecl::Vector(v) => names.values(cx, v),
+    };
+    let literal: Option<Vec<Rational>> = v
+        .iter()
+        .map(|x| match x {
+            ValueRef::Number(r) => Some(*r),
+            _ => None,
+        })
+        .collect();
+    let Some(literal) = literal else {
+        return JointAxis::Vector {
+            n: v,
+            normalize: true,
+        };
+    };
+    let norm2 = literal.iter().fold(Rational::ZERO, |s, r| s.add(r.mul(*r)));
+    if norm2.is_zero() {
+        // Reported where it is written.
+        return JointAxis::Index(2);
+    }
+    let n: Vec<ValueRef> = match norm2.sqrt_exact().and_then(Rational::recip) {
+        Some(inv) => literal
+            .iter()
+            .map(|r| ValueRef::Number(r.mul(inv)))
+            .collect(),
+        None => {
+            let norm = norm2.to_f64().sqrt();
+            literal
+                .iter()
+                .map(|r| names.folded(r.to_f64() / norm))
+                .collect()
+        }
+    };
+    JointAxis::Vector {
+        n: [n[0], n[1], n[2]],
+        normalize: false,
+    }
+}
+
+/// `R_axis(x)` of docs/MODEL.md §3 from its cosine and sine.
+fn elementary(axis: usize, c: f64, s: f64) -> [[f64; 3]; 3] {
+    match axis {
+        0 => [[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]],
+        1 => [[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]],
+        _ => [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]],
+    }
+}
+
+/// Cosine and sine of a literal angle; exact for multiples of 90 degrees.
+fn cos_sin(angle: &AngleDecl) -> Option<(f64, f64)> {
+    let (degrees, radians) = match angle {
+        AngleDecl::Degrees(d) => (*d, d.to_f64().to_radians()),
+        AngleDecl::Radians(Value::Number(r, _)) if r.is_zero() => (Rational::ZERO, 0.0),
+        AngleDecl::Radians(Value::Number(r, _)) => {
+            return Some((r.to_f64().cos(), r.to_f64().sin()))
+        }
+        AngleDecl::Radians(Value::Error) => return Some((1.0, 0.0)),
+        AngleDecl::Radians(Value::Param(_)) => return None,
+    };
+    let quarter = degrees.mul(Rational::new(1, 90));
+    if quarter.is_integer() {
+        return Some(match quarter.num().rem_euclid(4) {
+            0 => (1.0, 0.0),
+            1 => (0.0, 1.0),
+            2 => (-1.0, 0.0),
+            _ => (0.0, -1.0),
+        });
+    }
+    Some((radians.cos(), radians.sin()))
+}
+
+/// A mounting: folded into one matrix when every angle is a literal.
+fn mount(cx: &mut Ctxt, names: &mut Names, decl: &MountDecl) -> Mount {
+    let literal: Option<Vec<(usize, (f64, f64))>> = decl
+        .iter()
+        .map(|t| cos_sin(&t.angle).map(|cs| (t.axis.index, cs)))
+        .collect();
+    if let Some(literal) = literal {
+        let mut m = elementary(0, 1.0, 0.0);
+        for (axis, (c, s)) in literal {
+            let r = elementary(axis, c, s);
+            m = std::array::from_fn(|i| {
+                std::array::from_fn(|j| (0..3).map(|k| m[i][k] * r[k][j]).sum())
+            });
+        }
+        return Mount::Matrix(m.map(|row| row.map(|x| names.folded(x))));
+    }
+    let turns = decl
+        .iter()
+        .map(|t| {
+            let axis = t.axis.index;
+            let angle = match (&t.angle, cos_sin(&t.angle)) {
+                (AngleDecl::Radians(v), None) => names.value(cx, v),
+                (_, Some((c, s))) => {
+                    return Turn::Fixed {
+                        axis,
+                        cos: names.folded(c),
+                        sin: names.folded(s),
+                    }
+                }
+                // Degrees are literals.
+                (AngleDecl::Degrees(_), None) => PLACEHOLDER,
+            };
+            match angle {
+                ValueRef::Param(angle) => Turn::Param { axis, angle },
+                // An unknown parameter (reported): a placeholder turn.
+                _ => Turn::Fixed {
+                    axis,
+                    cos: PLACEHOLDER,
+                    sin: PLACEHOLDER,
+                },
+            }
+        })
+        .collect();
+    Mount::Turns(turns)
+}
+
+fn joint_forces(cx: &mut Ctxt, names: &mut Names, decl: &JointForcesDecl) -> JointForces {
+    JointForces {
+        spring: decl.spring.as_ref().map(|v| names.value(cx, v)),
+        rest: decl
+            .rest
+            .as_ref()
+            .map_or(ValueRef::Number(Rational::ZERO), |v| names.value(cx, v)),
+        damper: decl.damper.as_ref().map(|v| names.value(cx, v)),
+        actuator: names.actuator(cx, decl.actuator.as_ref()),
+    }
+}
+
 fn joint_kind(cx: &mut Ctxt, names: &mut Names, kind: &JointKindDecl) -> JointKind {
     match kind {
         JointKindDecl::Revolute { axis, angle, speed } => JointKind::Revolute {
-            axis: axis.index,
+            axis: joint_axis(cx, names, axis),
             coordinate: names.coordinate(cx, angle.as_ref()),
             speed: names.speed(cx, speed.as_ref()),
         },
@@ -326,9 +489,16 @@ fn joint_kind(cx: &mut Ctxt, names: &mut Names, kind: &JointKindDecl) -> JointKi
             displacement,
             speed,
         } => JointKind::Prismatic {
-            axis: axis.index,
+            axis: joint_axis(cx, names, axis),
             coordinate: names.coordinate(cx, displacement.as_ref()),
             speed: names.speed(cx, speed.as_ref()),
+        },
+        JointKindDecl::Spherical {
+            orientation,
+            angular,
+        } => JointKind::Spherical {
+            orientation: names.coordinates(cx, orientation),
+            angular: names.speeds(cx, angular),
         },
         JointKindDecl::Weld | JointKindDecl::Unknown => JointKind::Weld,
     }
@@ -354,6 +524,9 @@ fn joints(
         let kind = joint_kind(cx, names, &j.kind);
         let at = names.values(cx, &j.at);
         let to_child = names.values(cx, &j.to_child);
+        let frame = j.frame.as_ref().map(|m| mount(cx, names, m));
+        let child_frame = j.child_frame.as_ref().map(|m| mount(cx, names, m));
+        let forces = joint_forces(cx, names, &j.forces);
         let Some((child, child_guessed)) = child else {
             continue;
         };
@@ -410,6 +583,9 @@ fn joints(
             child,
             at,
             to_child,
+            frame,
+            child_frame,
+            forces,
         });
     }
     out
@@ -480,6 +656,8 @@ pub fn analyse(cx: &mut Ctxt, item: &ItemStruct, decls: Declarations) -> Option<
         used: HashMap::new(),
         q: Vec::new(),
         u: Vec::new(),
+        constants: Vec::new(),
+        actuators: Vec::new(),
     };
     let table = bodies(cx, &mut names, &decls);
     let reference = reference(cx, &mut names, &decls.reference);
@@ -517,6 +695,8 @@ pub fn analyse(cx: &mut Ctxt, item: &ItemStruct, decls: Declarations) -> Option<
         parent_joint: joints.parent_joint,
         q_names: names.q,
         u_names: names.u,
+        constants: names.constants,
+        actuators: names.actuators,
     })
 }
 
@@ -593,7 +773,7 @@ mod tests {
         ));
         assert_eq!(
             e,
-            ["unknown joint `hinge`; expected `revolute`, `prismatic` or `weld`"]
+            ["unknown joint `hinge`; expected `revolute`, `prismatic`, `spherical` or `weld`"]
         );
     }
 

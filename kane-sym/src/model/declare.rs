@@ -113,14 +113,58 @@ pub struct BodyDecl {
     pub inertia: InertiaDecl,
 }
 
+/// The `axis = ..` of a revolute or prismatic joint, in the joint frame.
+#[derive(Debug)]
+pub enum AxisDecl {
+    /// `axis = 1|2|3`.
+    Index(Axis),
+    /// `axis = [x, y, z]`: a direction (normalised; not zero).
+    Vector([Value; 3]),
+}
+
+/// An angle of a mounting turn.
+#[derive(Debug)]
+pub enum AngleDecl {
+    /// A parameter or a literal in radians.
+    Radians(Value),
+    /// `deg(x)`: a literal in degrees.
+    Degrees(Rational),
+}
+
+/// One `rotate(axis, angle)` of a mounting.
+#[derive(Debug)]
+pub struct TurnDecl {
+    /// The axis of the frame before the turn.
+    pub axis: Axis,
+    /// The angle, right-handed about it.
+    pub angle: AngleDecl,
+}
+
+/// `frame = ..` or `child_frame = ..`: `rotate(k, x)` or a list of them, successive
+/// body-fixed turns (each about an axis of the frame the previous turns produced).
+pub type MountDecl = Vec<TurnDecl>;
+
+/// `spring = k, rest = q0, damper = c, actuator = name` of a revolute or prismatic joint.
+#[derive(Debug, Default)]
+pub struct JointForcesDecl {
+    /// `spring = k`: stiffness (N m/rad or N/m).
+    pub spring: Option<Value>,
+    /// `rest = q0`: the spring's rest coordinate (rad or m); 0 when absent.
+    pub rest: Option<Value>,
+    /// `damper = c`: viscous coefficient (N m s/rad or N s/m).
+    pub damper: Option<Value>,
+    /// `actuator = name`: the name of the joint's run-time input (N m or N).
+    pub actuator: Option<Ident>,
+}
+
 #[derive(Debug)]
 /// A coordinate or speed name is `None` when its mistake is already reported.
 pub enum JointKindDecl {
     /// `revolute(P -> C, axis, angle, speed, at, to_child)`: rotation of the child about an axis
-    /// shared by parent and child frames.
+    /// fixed in the joint frame and the child's.
     Revolute {
-        /// `axis = 1|2|3`: the axis shared by the parent's and the child's frames.
-        axis: Axis,
+        /// `axis = 1|2|3` or `[x, y, z]`: the axis, in the joint frame.
+        axis: AxisDecl,
         /// `angle = name`: the name of the joint coordinate (rad), the child's right-handed turn
         /// about `axis`.
         angle: Option<Ident>,
@@ -130,16 +174,26 @@ pub enum JointKindDecl {
     /// `prismatic(P -> C, axis, displacement, speed, at, to_child)`: translation of the joint
     /// point along a parent axis; the child keeps the parent's orientation.
     Prismatic {
-        /// `axis = 1|2|3`: the parent-frame axis the joint point slides along.
-        axis: Axis,
+        /// `axis = 1|2|3` or `[x, y, z]`: the joint-frame axis the joint point slides along.
+        axis: AxisDecl,
         /// `displacement = name`: the name of the joint coordinate (m), the joint point's offset
         /// from `at` along `axis`.
         displacement: Option<Ident>,
         /// `speed = name`: the name of the joint speed, the displacement's rate (m/s).
         speed: Option<Ident>,
     },
-    /// `weld(P -> C, at, to_child)`: the child is rigidly attached, with the parent's
-    /// orientation.
+    /// `spherical(P -> C, orientation, angular, at, to_child)`: the child turns freely about
+    /// the joint point.
+    Spherical {
+        /// `orientation = euler_parameters(f1, f2, f3, f4)`: the child's frame relative to the
+        /// joint frame.
+        orientation: Option<[Ident; 4]>,
+        /// `angular = [w1, w2, w3]`: omega of the child relative to the parent, child-frame
+        /// components (rad/s).
+        angular: Option<[Ident; 3]>,
+    },
+    /// `weld(P -> C, at, to_child)`: the child is rigidly attached (with the parent's
+    /// orientation unless `frame` or `child_frame` turn it).
     Weld,
     /// Placeholder for a joint of an unknown kind (already reported): only its ends are known,
     /// so the tree is still checked.
@@ -165,6 +219,12 @@ pub struct JointDecl {
     /// `to_child = [x, y, z]`: child's center of mass relative to the joint point, child-frame
     /// components (m).
     pub to_child: [Value; 3],
+    /// `frame = ..`: the joint frame relative to the parent's.
+    pub frame: Option<MountDecl>,
+    /// `child_frame = ..`: the child's frame relative to the joint's moving frame.
+    pub child_frame: Option<MountDecl>,
+    /// Spring, damper and actuator.
+    pub forces: JointForcesDecl,
 }
 
 /// Everything the attribute declares.
@@ -254,6 +314,14 @@ impl<'a> Keys<'a> {
             .iter()
             .find(|(k, _, _)| *k == key)
             .map(|(_, _, t)| *t)
+    }
+
+    /// Where `key` is written, if it is given.
+    fn key(&self, key: &str) -> Option<&'a Ident> {
+        self.found
+            .iter()
+            .find(|(k, _, _)| *k == key)
+            .map(|(_, i, _)| *i)
     }
 
     fn require(&self, cx: &mut Ctxt, key: &str) -> Option<&'a Term> {
@@ -383,6 +451,81 @@ fn axis(cx: &mut Ctxt, term: &Term) -> Axis {
             cx.error_at(other.span(), "axis must be 1, 2 or 3");
             no_axis(other.span())
         }
+    }
+}
+
+/// `axis = 1|2|3` or `axis = [x, y, z]` of a joint; a literal zero vector is an error.
+fn joint_axis(cx: &mut Ctxt, term: &Term) -> AxisDecl {
+    match term {
+        Term::List { span, .. } => {
+            let v = value_list::<3>(cx, term);
+            let zero = v
+                .iter()
+                .all(|x| matches!(x, Value::Number(r, _) if r.is_zero()));
+            if zero {
+                cx.error_at(*span, "the axis vector is zero; give a direction");
+            }
+            AxisDecl::Vector(v)
+        }
+        Term::Number { .. } => AxisDecl::Index(axis(cx, term)),
+        other => {
+            cx.error_at(
+                other.span(),
+                "axis must be 1, 2, 3 or a direction `[x, y, z]`",
+            );
+            AxisDecl::Index(no_axis(other.span()))
+        }
+    }
+}
+
+/// A mounting turn's angle: a parameter or a number (rad), or `deg(number)`.
+fn angle(cx: &mut Ctxt, term: &Term) -> AngleDecl {
+    let Term::Call { name, args } = term else {
+        return AngleDecl::Radians(value(cx, term));
+    };
+    if kind(cx, name, &["deg"], "angle unit").is_none() {
+        return AngleDecl::Radians(Value::Error);
+    }
+    let keys = Keys::new(cx, name, "deg", args, &[]);
+    match keys.positional(cx, 1, "one number, the angle in degrees") {
+        Some([Term::Number { value, .. }]) => AngleDecl::Degrees(*value),
+        Some([other]) => {
+            cx.error_at(
+                other.span(),
+                format!(
+                    "`deg` takes a number, found {} (parameter angles are in radians)",
+                    other.describe()
+                ),
+            );
+            AngleDecl::Radians(Value::Error)
+        }
+        _ => AngleDecl::Radians(Value::Error),
+    }
+}
+
+/// `rotate(axis, angle)`; `None` when broken (reported).
+fn turn(cx: &mut Ctxt, term: &Term) -> Option<TurnDecl> {
+    let (name, args) = call(cx, term, "`rotate(axis, angle)`")?;
+    kind(cx, name, &["rotate"], "rotation")?;
+    let keys = Keys::new(cx, name, "rotate", args, &[]);
+    let pos = keys.positional(cx, 2, "an axis (1, 2 or 3) and an angle")?;
+    let axis = axis(cx, pos[0]);
+    Some(TurnDecl {
+        axis,
+        angle: angle(cx, pos[1]),
+    })
+}
+
+/// `frame = rotate(..)` or `frame = [rotate(..), ..]`; broken turns are left out (reported).
+fn mount(cx: &mut Ctxt, term: &Term) -> MountDecl {
+    match term {
+        Term::List { items, span } => {
+            if items.is_empty() {
+                cx.error_at(*span, "expected at least one `rotate(axis, angle)`");
+            }
+            items.iter().filter_map(|t| turn(cx, t)).collect()
+        }
+        other => turn(cx, other).into_iter().collect(),
     }
 }
 
@@ -571,13 +714,69 @@ fn body(cx: &mut Ctxt, name: &Ident, args: &[Arg]) -> Option<BodyDecl> {
     })
 }
 
+/// The keys of each joint kind.
+fn joint_keys(kind: &str) -> &'static [&'static str] {
+    const MOUNT: [&str; 2] = ["frame", "child_frame"];
+    const FORCES: [&str; 4] = ["spring", "rest", "damper", "actuator"];
+    const REVOLUTE: [&str; 11] = [
+        "axis", "angle", "speed", "at", "to_child", MOUNT[0], MOUNT[1], FORCES[0], FORCES[1],
+        FORCES[2], FORCES[3],
+    ];
+    const PRISMATIC: [&str; 11] = [
+        "axis",
+        "displacement",
+        "speed",
+        "at",
+        "to_child",
+        MOUNT[0],
+        MOUNT[1],
+        FORCES[0],
+        FORCES[1],
+        FORCES[2],
+        FORCES[3],
+    ];
+    const SPHERICAL: [&str; 5] = ["orientation", "angular", "at", "to_child", MOUNT[0]];
+    const WELD: [&str; 4] = ["at", "to_child", MOUNT[0], MOUNT[1]];
+    match kind {
+        "revolute" => &REVOLUTE,
+        "prismatic" => &PRISMATIC,
+        "spherical" => &SPHERICAL,
+        _ => &WELD,
+    }
+}
+
+/// `spring`, `rest`, `damper` and `actuator` of a revolute or prismatic joint.
+fn joint_forces(cx: &mut Ctxt, keys: &Keys) -> JointForcesDecl {
+    let opt = |cx: &mut Ctxt, key: &str| keys.get(key).map(|t| value(cx, t));
+    let forces = JointForcesDecl {
+        spring: opt(cx, "spring"),
+        rest: opt(cx, "rest"),
+        damper: opt(cx, "damper"),
+        actuator: keys
+            .get("actuator")
+            .and_then(|t| ident(cx, t, "an input name").cloned()),
+    };
+    if let (Some(rest), None) = (keys.key("rest"), &forces.spring) {
+        cx.error_spanned(
+            rest,
+            "`rest` is the rest position of a spring: add `spring = ..`",
+        );
+    }
+    forces
+}
+
 /// A joint; declared whenever its ends can be read, with placeholders for broken keys (and
 /// for the whole joint when its kind is unknown).
 fn joint(cx: &mut Ctxt, name: &Ident, args: &[Arg]) -> Option<JointDecl> {
     let keys = Keys::new(cx, name, "joint", args, &[]);
     let pos = keys.positional(cx, 1, "one joint such as `revolute(A -> B, ..)`")?;
-    let (keyword, jargs) = call(cx, pos[0], "`revolute(..)`, `prismatic(..)` or `weld(..)`")?;
-    let Some(joint_kind) = kind(cx, keyword, &["revolute", "prismatic", "weld"], "joint") else {
+    let (keyword, jargs) = call(
+        cx,
+        pos[0],
+        "`revolute(..)`, `prismatic(..)`, `spherical(..)` or `weld(..)`",
+    )?;
+    let kinds = ["revolute", "prismatic", "spherical", "weld"];
+    let Some(joint_kind) = kind(cx, keyword, &kinds, "joint") else {
         // Unknown kind: its keys mean nothing, but its ends still place the child in the tree.
         let keys = Keys::unchecked(keyword, "joint", jargs);
         let Some(Term::Arrow { from, to }) = keys.positional.first() else {
@@ -590,14 +789,12 @@ fn joint(cx: &mut Ctxt, name: &Ident, args: &[Arg]) -> Option<JointDecl> {
             child: to.clone(),
             at: std::array::from_fn(|_| Value::Error),
             to_child: std::array::from_fn(|_| Value::Error),
+            frame: None,
+            child_frame: None,
+            forces: JointForcesDecl::default(),
         });
     };
-    let known: &[&'static str] = match joint_kind {
-        "revolute" => &["axis", "angle", "speed", "at", "to_child"],
-        "prismatic" => &["axis", "displacement", "speed", "at", "to_child"],
-        _ => &["at", "to_child"],
-    };
-    let mut keys = Keys::new(cx, keyword, joint_kind, jargs, known);
+    let mut keys = Keys::new(cx, keyword, joint_kind, jargs, joint_keys(joint_kind));
     let ends = keys
         .positional(cx, 1, "`Parent -> Child`")
         .and_then(|p| match p[0] {
@@ -617,24 +814,45 @@ fn joint(cx: &mut Ctxt, name: &Ident, args: &[Arg]) -> Option<JointDecl> {
     };
     let at = offsets(cx, "at");
     let to_child = offsets(cx, "to_child");
+    let frame = keys.get("frame").map(|t| mount(cx, t));
+    let child_frame = keys.get("child_frame").map(|t| mount(cx, t));
     let named = |cx: &mut Ctxt, key: &str, what: &str| {
         keys.require(cx, key)
             .and_then(|t| ident(cx, t, what).cloned())
     };
-    let joint_axis = |cx: &mut Ctxt| {
+    let axis_of = |cx: &mut Ctxt| {
         keys.require(cx, "axis")
-            .map_or(no_axis(keyword.span()), |t| axis(cx, t))
+            .map_or(AxisDecl::Index(no_axis(keyword.span())), |t| {
+                joint_axis(cx, t)
+            })
     };
+    let mut forces = JointForcesDecl::default();
     let kind = match joint_kind {
-        "revolute" => JointKindDecl::Revolute {
-            axis: joint_axis(cx),
-            angle: named(cx, "angle", "a coordinate name"),
-            speed: named(cx, "speed", "a speed name"),
-        },
-        "prismatic" => JointKindDecl::Prismatic {
-            axis: joint_axis(cx),
-            displacement: named(cx, "displacement", "a coordinate name"),
-            speed: named(cx, "speed", "a speed name"),
+        "revolute" => {
+            let kind = JointKindDecl::Revolute {
+                axis: axis_of(cx),
+                angle: named(cx, "angle", "a coordinate name"),
+                speed: named(cx, "speed", "a speed name"),
+            };
+            forces = joint_forces(cx, &keys);
+            kind
+        }
+        "prismatic" => {
+            let kind = JointKindDecl::Prismatic {
+                axis: axis_of(cx),
+                displacement: named(cx, "displacement", "a coordinate name"),
+                speed: named(cx, "speed", "a speed name"),
+            };
+            forces = joint_forces(cx, &keys);
+            kind
+        }
+        "spherical" => JointKindDecl::Spherical {
+            orientation: keys
+                .require(cx, "orientation")
+                .and_then(|t| euler_parameters(cx, t)),
+            angular: keys
+                .require(cx, "angular")
+                .and_then(|t| ident_list::<3>(cx, t, "speed names")),
         },
         _ => JointKindDecl::Weld,
     };
@@ -646,6 +864,9 @@ fn joint(cx: &mut Ctxt, name: &Ident, args: &[Arg]) -> Option<JointDecl> {
         child,
         at,
         to_child,
+        frame,
+        child_frame,
+        forces,
     })
 }
 

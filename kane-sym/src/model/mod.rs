@@ -9,13 +9,77 @@ use syn::Ident;
 
 use crate::expr::Rational;
 
-/// A parameter (index into [`Model::params`]) or an exact literal.
+/// A parameter (index into [`Model::params`]), an exact literal, or a constant folded at
+/// compile time that no rational holds exactly.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum ValueRef {
     /// A parameter: index into [`Model::params`].
     Param(usize),
     /// An exact numeric literal.
     Number(Rational),
+    /// A constant computed from literals (the cosine of a literal angle, a component of a
+    /// normalised literal axis): index into [`Model::constants`].
+    Constant(usize),
+}
+
+/// One turn of a mounting rotation: about a frame axis by an angle.
+#[derive(Clone, Copy, Debug)]
+pub enum Turn {
+    /// By a parameter angle (rad): cos and sin are evaluated at run time.
+    Param {
+        /// The axis, 0-based, of the frame before the turn.
+        axis: usize,
+        /// The angle: index into [`Model::params`] (rad).
+        angle: usize,
+    },
+    /// By a literal angle, folded: its cosine and sine, exact for multiples of 90 degrees.
+    Fixed {
+        /// The axis, 0-based, of the frame before the turn.
+        axis: usize,
+        /// cos(angle).
+        cos: ValueRef,
+        /// sin(angle).
+        sin: ValueRef,
+    },
+}
+
+/// A constant orientation `C_from_to` from `frame = ..` or `child_frame = ..`: successive
+/// body-fixed turns, `C = R_a1(x1) R_a2(x2) ...` (docs/MODEL.md §2).
+#[derive(Clone, Debug)]
+pub enum Mount {
+    /// Every angle a literal: the product folded into one matrix at compile time, row-major.
+    Matrix([[ValueRef; 3]; 3]),
+    /// Some angle a parameter: the turns, multiplied out symbolically.
+    Turns(Vec<Turn>),
+}
+
+/// The axis of a revolute or prismatic joint, in its joint frame.
+#[derive(Clone, Copy, Debug)]
+pub enum JointAxis {
+    /// `axis = 1 | 2 | 3`: a frame axis, 0-based.
+    Index(usize),
+    /// `axis = [x, y, z]`: a unit vector (literal components are normalised at compile
+    /// time; `normalize` when some component is a parameter, normalised at run time).
+    Vector {
+        /// The components in the joint frame.
+        n: [ValueRef; 3],
+        /// Whether the generated code divides by |n| (some component is a parameter).
+        normalize: bool,
+    },
+}
+
+/// A linear spring and damper on a revolute or prismatic joint's coordinate:
+/// generalized force `-k (q - rest) - c u` on the joint's speed.
+#[derive(Clone, Copy, Debug)]
+pub struct JointForces {
+    /// `spring = k` (N m/rad or N/m); `None` for no spring.
+    pub spring: Option<ValueRef>,
+    /// `rest = q0`, the spring's rest angle (rad) or length (m); 0 when not given.
+    pub rest: ValueRef,
+    /// `damper = c` (N m s/rad or N s/m); `None` for no damper.
+    pub damper: Option<ValueRef>,
+    /// `actuator = name`: index into [`Model::actuators`] of the joint's run-time input.
+    pub actuator: Option<usize>,
 }
 
 /// A body's inertia about its center of mass in its own frame (kg m^2), from
@@ -43,11 +107,11 @@ pub struct Body {
 /// How a joint places its child relative to its parent (docs/MODEL.md §2).
 #[derive(Clone, Copy, Debug)]
 pub enum JointKind {
-    /// `revolute(P -> C, ..)`: child turned by coordinate `coordinate` (rad) about the shared axis
-    /// `axis` (0-based); its rate is speed `speed`.
+    /// `revolute(P -> C, ..)`: child turned by coordinate `coordinate` (rad) about the axis
+    /// `axis` of the joint frame; its rate is speed `speed`.
     Revolute {
-        /// The shared axis, 0-based.
-        axis: usize,
+        /// The axis, in the joint frame.
+        axis: JointAxis,
         /// The joint angle: index into q (rad).
         coordinate: usize,
         /// The joint rate: index into u (rad/s).
@@ -56,14 +120,23 @@ pub enum JointKind {
     /// `prismatic(P -> C, ..)`: joint point displaced by coordinate `coordinate` (m) from `at`
     /// along parent axis `axis`; the child's frame stays parallel to the parent's.
     Prismatic {
-        /// The parent-frame axis the joint point slides along, 0-based.
-        axis: usize,
+        /// The joint-frame axis the joint point slides along.
+        axis: JointAxis,
         /// The joint displacement: index into q (m).
         coordinate: usize,
         /// The joint rate: index into u (m/s).
         speed: usize,
     },
-    /// `weld(..)`: the child is fixed to the parent, frames parallel; no coordinate or speed.
+    /// `spherical(P -> C, ..)`: the child turns freely about the joint point.
+    Spherical {
+        /// Euler parameters of the child's frame relative to the joint frame: indices into q
+        /// (scalar last).
+        orientation: [usize; 4],
+        /// omega of the child relative to the parent, child-frame components: indices into u
+        /// (rad/s).
+        angular: [usize; 3],
+    },
+    /// `weld(..)`: the child is fixed to the parent; no coordinate or speed.
     Weld,
 }
 
@@ -80,6 +153,13 @@ pub struct Joint {
     pub at: [ValueRef; 3],
     /// `to_child = [..]`: child's center of mass relative to the joint point, child frame (m).
     pub to_child: [ValueRef; 3],
+    /// `frame = ..`: the joint frame J relative to the parent's, `C_PJ`; `None`: parallel.
+    pub frame: Option<Mount>,
+    /// `child_frame = ..`: the child's frame relative to the joint's moving frame; `None`:
+    /// parallel.
+    pub child_frame: Option<Mount>,
+    /// Spring, damper and actuator (revolute and prismatic joints only).
+    pub forces: JointForces,
 }
 
 /// The reference frame `a` and its motion relative to the inertial frame `n`, from
@@ -150,4 +230,8 @@ pub struct Model {
     /// Names of the generalized speeds in u order: angular, joint speeds in declaration order,
     /// linear.
     pub u_names: Vec<String>,
+    /// Constants folded from literals ([`ValueRef::Constant`]).
+    pub constants: Vec<f64>,
+    /// Names of the joint actuator inputs, in declaration order.
+    pub actuators: Vec<String>,
 }
