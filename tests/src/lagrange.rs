@@ -1,25 +1,98 @@
-//! Lagrange's equations for trees of rigid bodies on revolute joints, by exact differentiation
-//! of the kinetic energy with nested dual numbers: an independent formulation to check Kane's
-//! equations against (no partial velocities, no accelerations, no symbolic engine).
+//! Lagrange's equations for trees of rigid bodies on revolute, spherical and weld joints with
+//! mounted joint frames, by exact differentiation of the kinetic energy with nested dual
+//! numbers: an independent formulation to check Kane's equations against (no partial
+//! velocities, no accelerations, no symbolic engine, no Euler parameters for the joints).
 //!
 //! Coordinates x: for a floating root, the root's center of mass r^{B*/O} in a components and
-//! its 3-2-1 angles (theta, phi, psi) relative to a; then one angle per joint. The a-frame
-//! turns at `omega` about a3; O is treated as an inertial origin, as the Encke form does
-//! with `F_i - m_i a^O` as the applied force.
+//! its 3-2-1 angles (theta, phi, psi) relative to a; then per joint one angle (revolute), the
+//! 3-2-1 angles of the child relative to the joint frame (spherical), or none (weld). The
+//! a-frame turns at `omega` about a3; O is treated as an inertial origin, as the Encke form
+//! does with `F_i - m_i a^O` as the applied force.
 
 use crate::dual::{Dual, Scalar};
 use crate::rotation::{cross, dot, elementary, mat_mul, mat_t_vec, mat_vec, M3};
 use nalgebra::{DMatrix, DVector};
 
+/// How a link's child moves relative to its joint frame.
+#[derive(Clone, Copy, Debug)]
+pub enum Motion {
+    /// About a 0-based axis of the joint frame.
+    Axis(usize),
+    /// About a unit vector of the joint frame (Rodrigues' formula).
+    Vector([f64; 3]),
+    /// Three 3-2-1 angles: C_JC = R3(x0) R2(x1) R1(x2).
+    Spherical,
+    /// No motion.
+    Weld,
+}
+
+impl Motion {
+    pub fn dof(self) -> usize {
+        match self {
+            Motion::Axis(_) | Motion::Vector(_) => 1,
+            Motion::Spherical => 3,
+            Motion::Weld => 0,
+        }
+    }
+
+    /// C_JJ' at the link's coordinates `x`.
+    pub fn rotation<S: Scalar>(self, x: &[S]) -> M3<S> {
+        match self {
+            Motion::Axis(k) => elementary(k, x[0]),
+            Motion::Vector(n) => {
+                let (c, s) = (x[0].cos(), x[0].sin());
+                let one = S::from_f64(1.0);
+                let n = n.map(S::from_f64);
+                let k = [[0, -1, 1], [1, 0, -1], [-1, 1, 0]];
+                let comp = [[0, 2, 1], [2, 0, 0], [1, 0, 0]];
+                std::array::from_fn(|i| {
+                    std::array::from_fn(|j| {
+                        let diag = if i == j { c } else { S::from_f64(0.0) };
+                        let skew = S::from_f64(k[i][j] as f64) * n[comp[i][j]] * s;
+                        diag + (one - c) * n[i] * n[j] + skew
+                    })
+                })
+            }
+            Motion::Spherical => mat_mul(
+                &elementary(2, x[0]),
+                &mat_mul(&elementary(1, x[1]), &elementary(0, x[2])),
+            ),
+            Motion::Weld => elementary(0, S::from_f64(0.0)),
+        }
+    }
+}
+
 #[derive(Clone, Debug)]
 pub struct Link {
     pub parent: usize,
-    /// 0-based axis shared by parent and child frames.
-    pub axis: usize,
+    pub motion: Motion,
+    /// C_PJ: the joint frame in the parent's.
+    pub mount: M3<f64>,
+    /// C_J'C: the child's frame in the joint's moving frame.
+    pub child_frame: M3<f64>,
     /// Joint relative to the parent's center of mass, parent frame (m).
     pub s: [f64; 3],
     /// Child's center of mass relative to the joint, child frame (m).
     pub j: [f64; 3],
+}
+
+/// The 3x3 identity.
+pub fn identity() -> M3<f64> {
+    elementary(0, 0.0)
+}
+
+impl Link {
+    /// A revolute link about the 0-based `axis` shared by parent and child frames.
+    pub fn revolute(parent: usize, axis: usize, s: [f64; 3], j: [f64; 3]) -> Link {
+        Link {
+            parent,
+            motion: Motion::Axis(axis),
+            mount: identity(),
+            child_frame: identity(),
+            s,
+            j,
+        }
+    }
 }
 
 #[derive(Clone, Debug)]
@@ -58,7 +131,19 @@ impl Tree {
     }
 
     pub fn dof(&self) -> usize {
-        self.root_dof() + self.links.len()
+        self.root_dof() + self.links.iter().map(|l| l.motion.dof()).sum::<usize>()
+    }
+
+    /// The first coordinate of each link in x.
+    pub fn offsets(&self) -> Vec<usize> {
+        let mut at = self.root_dof();
+        self.links
+            .iter()
+            .map(|l| {
+                at += l.motion.dof();
+                at - l.motion.dof()
+            })
+            .collect()
     }
 
     /// Orientation C_ai and position r^{i*/O} (a components) of every body.
@@ -74,9 +159,12 @@ impl Tree {
             let i = elementary(0, c::<S>(0.0));
             out.push((i, [c(0.0); 3]));
         }
-        for (k, l) in self.links.iter().enumerate() {
+        for (l, at) in self.links.iter().zip(self.offsets()) {
             let (rp, pp) = out[l.parent];
-            let rc = mat_mul(&rp, &elementary(l.axis, x[self.root_dof() + k]));
+            let motion = l.motion.rotation(&x[at..]);
+            let mount = mat_mul(&l.mount.map(|r| r.map(c::<S>)), &motion);
+            let mount = mat_mul(&mount, &l.child_frame.map(|r| r.map(c::<S>)));
+            let rc = mat_mul(&rp, &mount);
             let s = mat_vec(&rp, vc(l.s));
             let j = mat_vec(&rc, vc(l.j));
             out.push((rc, std::array::from_fn(|m| pp[m] + s[m] + j[m])));
@@ -120,14 +208,27 @@ impl Tree {
         t
     }
 
-    /// Kane's speeds of docs/MODEL.md §4 from (x, x'): omega^{a b} (b), joint rates, v^{B*/O} (b).
+    /// Kane's speeds of docs/MODEL.md §4 from (x, x'): omega^{a b} (b), joint rates (for a
+    /// spherical joint omega of the child relative to the parent, child components),
+    /// v^{B*/O} (b).
     pub fn kane_speeds<S: Scalar>(&self, x: &[S], xd: &[S]) -> Vec<S> {
         let m = self.motion(x, xd);
         let mut u = Vec::new();
         if self.floating {
             u.extend(m[0].3);
         }
-        u.extend(&xd[self.root_dof()..]);
+        for (k, (l, at)) in self.links.iter().zip(self.offsets()).enumerate() {
+            match l.motion {
+                Motion::Spherical => {
+                    // omega^{a c} - omega^{a p}, child components.
+                    let (rc, rp) = (m[k + 1].0, m[l.parent].0);
+                    let wp_a = mat_vec(&rp, m[l.parent].3);
+                    let wp_c = mat_t_vec(&rc, wp_a);
+                    u.extend((0..3).map(|i| m[k + 1].3[i] - wp_c[i]));
+                }
+                _ => u.extend(&xd[at..at + l.motion.dof()]),
+            }
+        }
         if self.floating {
             u.extend(mat_t_vec(&m[0].0, m[0].2));
         }

@@ -1,12 +1,14 @@
 //! Kane's equations of revolute trees against Lagrange's equations formed independently by
 //! exact differentiation of the kinetic energy (kane_tests::lagrange): a 5-link chain on a
-//! fixed base, a floating 5-body chain, and the two_body model, all in a rotating frame.
+//! fixed base, a floating 5-body chain, the two_body model, and a floating tree with mounted
+//! joint frames (tilted hinges given by a vector, by literal and by parameter angles, a
+//! rotated weld, a spherical payload), all in a rotating frame.
 
 use kane_models::TwoBody;
 use kane_runtime::nalgebra::{SVector, Vector3};
 use kane_runtime::{kane_model, KaneModel, Loads};
-use kane_tests::lagrange::{AppliedLoads, Link, Tree};
-use kane_tests::rotation::{euler_parameters_from_dcm, mat_t_vec};
+use kane_tests::lagrange::{identity, AppliedLoads, Link, Motion, Tree};
+use kane_tests::rotation::{elementary, euler_parameters_from_dcm, mat_mul, mat_t_vec, M3};
 use kane_tests::sample::Sample;
 
 /// Both formulations are exact up to rounding (a few hundred operations each, condition of
@@ -51,7 +53,7 @@ struct FloatingTree {
 }
 
 fn fixed_tree(omega: f64, m1: f64) -> Tree {
-    let l = |parent, axis, s, j| Link { parent, axis, s, j };
+    let l = Link::revolute;
     Tree {
         floating: false,
         omega,
@@ -75,7 +77,7 @@ fn fixed_tree(omega: f64, m1: f64) -> Tree {
 }
 
 fn floating_tree(omega: f64) -> Tree {
-    let l = |parent, axis, s, j| Link { parent, axis, s, j };
+    let l = Link::revolute;
     Tree {
         floating: true,
         omega,
@@ -115,7 +117,14 @@ fn kane_state(
     if tree.floating {
         q.extend(euler_parameters_from_dcm(&conf[0].0));
     }
-    q.extend(&x[tree.root_dof()..]);
+    for (l, at) in tree.links.iter().zip(tree.offsets()) {
+        match l.motion {
+            Motion::Spherical => q.extend(euler_parameters_from_dcm(
+                &l.motion.rotation(&x[at..at + 3]),
+            )),
+            m => q.extend(&x[at..at + m.dof()]),
+        }
+    }
     if tree.floating {
         let mt: f64 = tree.masses.iter().sum();
         q.extend((0..3).map(|k| {
@@ -232,12 +241,150 @@ fn two_body_matches_lagrange() {
         omega: 0.1,
         masses: vec![100.0, 40.0],
         inertias: vec![[30.0, 35.0, 12.0], [8.0, 9.0, 4.0]],
-        links: vec![Link {
-            parent: 0,
-            axis: 2,
-            s: [0.1, -0.2, 1.5],
-            j: [0.05, 0.1, 0.8],
-        }],
+        links: vec![Link::revolute(0, 2, [0.1, -0.2, 1.5], [0.05, 0.1, 0.8])],
     };
     check(&model, &tree, 3, "two_body");
+}
+
+#[kane_model(
+    reference = rotating(axis = 3, rate = omega),
+    root = floating(B0, orientation = euler_parameters, angular = [w1, w2, w3], linear = [v1, v2, v3]),
+    body(B0, mass = 3.0, inertia = diag(1.0, 1.5, 2.0)),
+    body(B1, mass = 1.0, inertia = diag(0.3, 0.4, 0.5)),
+    body(B2, mass = 2.0, inertia = diag(0.6, 0.2, 0.7)),
+    body(B3, mass = 1.5, inertia = diag(0.5, 0.45, 0.3)),
+    body(B4, mass = 0.8, inertia = diag(0.1, 0.2, 0.25)),
+    body(B5, mass = 0.6, inertia = diag(0.2, 0.15, 0.1)),
+    body(B6, mass = 0.7, inertia = diag(0.12, 0.3, 0.22)),
+    // A hinge along a literal unit vector (exact: 0.6, 0.8).
+    joint(revolute(B0 -> B1, axis = [0.0, 0.6, 0.8], angle = b1, speed = ub1,
+        at = [0.0, 0.0, 1.0], to_child = [0.1, 0.0, 0.5])),
+    // A hinge about axis 2 of a joint frame turned by literal angles, the child's frame turned
+    // again relative to the moving joint frame.
+    joint(revolute(B1 -> B2, axis = 2, angle = b2, speed = ub2,
+        frame = [rotate(3, deg(30)), rotate(1, deg(-20))], child_frame = rotate(2, deg(90)),
+        at = [0.0, 0.2, 0.5], to_child = [0.0, 0.3, 0.1])),
+    // A rotated weld: frame and child frame, a literal angle in radians.
+    joint(weld(B0 -> B3, frame = rotate(1, deg(35)), child_frame = [rotate(3, 0.4)],
+        at = [0.5, 0.0, -0.5], to_child = [0.3, 0.1, 0.0])),
+    // A spherical payload in a tilted joint frame.
+    joint(spherical(B2 -> B4, orientation = euler_parameters(f1, f2, f3, f4),
+        angular = [x1, x2, x3], frame = rotate(2, deg(15)),
+        at = [0.1, 0.3, 0.0], to_child = [0.0, 0.0, 0.4])),
+    // A hinge along a non-rational unit vector (folded constants) in a frame turned by a
+    // parameter angle.
+    joint(revolute(B0 -> B5, axis = [1.0, 1.0, 0.0], angle = b5, speed = ub5,
+        frame = rotate(3, tilt), at = [-0.4, 0.2, 0.1], to_child = [0.0, -0.3, 0.2])),
+    // A hinge along a parameter vector, normalised at run time.
+    joint(revolute(B3 -> B6, axis = [n1, n2, 0.5], angle = b6, speed = ub6,
+        at = [0.2, -0.1, 0.3], to_child = [0.25, 0.0, -0.1])),
+)]
+struct MountedTree {
+    omega: f64,
+    tilt: f64,
+    n1: f64,
+    n2: f64,
+}
+
+fn turns(t: &[(usize, f64)]) -> M3<f64> {
+    t.iter()
+        .fold(identity(), |m, &(k, x)| mat_mul(&m, &elementary(k, x)))
+}
+
+fn unit(v: [f64; 3]) -> [f64; 3] {
+    let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    v.map(|x| x / n)
+}
+
+fn mounted_tree(omega: f64, tilt: f64, n1: f64, n2: f64) -> Tree {
+    let d = f64::to_radians;
+    let link = |parent, motion, mount, child_frame, s, j| Link {
+        parent,
+        motion,
+        mount,
+        child_frame,
+        s,
+        j,
+    };
+    Tree {
+        floating: true,
+        omega,
+        masses: vec![3.0, 1.0, 2.0, 1.5, 0.8, 0.6, 0.7],
+        inertias: vec![
+            [1.0, 1.5, 2.0],
+            [0.3, 0.4, 0.5],
+            [0.6, 0.2, 0.7],
+            [0.5, 0.45, 0.3],
+            [0.1, 0.2, 0.25],
+            [0.2, 0.15, 0.1],
+            [0.12, 0.3, 0.22],
+        ],
+        links: vec![
+            link(
+                0,
+                Motion::Vector([0.0, 0.6, 0.8]),
+                identity(),
+                identity(),
+                [0.0, 0.0, 1.0],
+                [0.1, 0.0, 0.5],
+            ),
+            link(
+                1,
+                Motion::Axis(1),
+                turns(&[(2, d(30.0)), (0, d(-20.0))]),
+                turns(&[(1, d(90.0))]),
+                [0.0, 0.2, 0.5],
+                [0.0, 0.3, 0.1],
+            ),
+            link(
+                0,
+                Motion::Weld,
+                turns(&[(0, d(35.0))]),
+                turns(&[(2, 0.4)]),
+                [0.5, 0.0, -0.5],
+                [0.3, 0.1, 0.0],
+            ),
+            link(
+                2,
+                Motion::Spherical,
+                turns(&[(1, d(15.0))]),
+                identity(),
+                [0.1, 0.3, 0.0],
+                [0.0, 0.0, 0.4],
+            ),
+            link(
+                0,
+                Motion::Vector(unit([1.0, 1.0, 0.0])),
+                turns(&[(2, tilt)]),
+                identity(),
+                [-0.4, 0.2, 0.1],
+                [0.0, -0.3, 0.2],
+            ),
+            link(
+                3,
+                Motion::Vector(unit([n1, n2, 0.5])),
+                identity(),
+                identity(),
+                [0.2, -0.1, 0.3],
+                [0.25, 0.0, -0.1],
+            ),
+        ],
+    }
+}
+
+#[test]
+fn mounted_frames_and_a_spherical_payload_match_lagrange() {
+    for (omega, tilt, n1, n2) in [(0.0, 0.3, 0.2, -0.7), (0.2, -1.1, 1.3, 0.4)] {
+        check(
+            &MountedTree {
+                omega,
+                tilt,
+                n1,
+                n2,
+            },
+            &mounted_tree(omega, tilt, n1, n2),
+            4,
+            &format!("mounted tree omega {omega} tilt {tilt}"),
+        );
+    }
 }
