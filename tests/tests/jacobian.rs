@@ -2,7 +2,9 @@
 //! differences of the generated values, at random states and parameters: dq'/d(q, u),
 //! du'/d(q, u) at fixed loads, the body kinematics' Jacobian, du'/d(loads), and a
 //! state-dependent load whose Jacobian is chained through the kinematics' Jacobian. For
-//! rigid_body, two_body, locked_two_body and a floating 5-body chain with a prismatic joint.
+//! rigid_body, two_body, locked_two_body, a floating 5-body chain with a prismatic joint, and
+//! a floating tree with mounted joint frames, a spherical joint, springs, dampers and actuator
+//! inputs (du'/d(actuators) too, and a state-dependent actuator input chained).
 //! Then the coupled system's d(q', u')/d(q, u, reference) with the environment's loads
 //! (`runtime::loads::jacobian` chained through the generated kinematics Jacobian) against
 //! central differences of `CoupledSystem::rhs`.
@@ -17,7 +19,7 @@ use kane_runtime::cr3bp::{sunlight_direction, Cr3bp, Dynamics, Sail};
 use kane_runtime::loads::{Environment, SailEnvironment};
 use kane_runtime::nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 use kane_runtime::{
-    kane_model, BodyKinematics, KaneModel, KinematicsJacobian, Loads, LoadsJacobian,
+    kane_model, BodyKinematics, JointType, KaneModel, KinematicsJacobian, Loads, LoadsJacobian,
 };
 use kane_tests::sample::Sample;
 
@@ -44,6 +46,38 @@ const H: f64 = 1e-2;
 struct FiveBodyChain {
     omega: f64,
     m1: f64,
+}
+
+#[kane_model(
+    reference = rotating(axis = 3, rate = omega),
+    root = floating(B0, orientation = euler_parameters, angular = [w1, w2, w3], linear = [v1, v2, v3]),
+    body(B0, mass = 3.0, inertia = full(1.0, 1.5, 2.0, 0.1, 0.05, -0.02)),
+    body(B1, mass = m1, inertia = diag(0.3, 0.4, 0.5)),
+    body(B2, mass = 2.0, inertia = diag(0.6, 0.2, 0.7)),
+    body(B3, mass = 1.5, inertia = diag(0.5, 0.45, 0.3)),
+    body(B4, mass = 0.8, inertia = diag(0.1, 0.2, 0.25)),
+    joint(revolute(B0 -> B1, axis = [0.0, 0.6, 0.8], angle = b1, speed = ub1,
+        spring = k1, rest = r1, damper = c1, actuator = tau1,
+        frame = [rotate(3, deg(30)), rotate(1, tilt)],
+        at = [0.0, 0.0, 1.0], to_child = [0.1, 0.0, 0.5])),
+    joint(prismatic(B1 -> B2, axis = [1.0, 1.0, 0.0], displacement = d2, speed = ud2,
+        spring = 3.0, rest = -0.25, damper = 0.5, actuator = f2,
+        child_frame = rotate(2, deg(20)),
+        at = [0.0, 0.2, 0.5], to_child = [0.0, 0.3, 0.0])),
+    joint(spherical(B0 -> B3, orientation = euler_parameters(f1, f2e, f3, f4),
+        angular = [x1, x2, x3], frame = rotate(1, deg(45)),
+        at = [0.1, 0.3, 0.0], to_child = [0.0, 0.0, 0.4])),
+    joint(revolute(B3 -> B4, axis = 2, angle = b4, speed = ub4, spring = k4,
+        at = [0.5, 0.0, -0.5], to_child = [0.3, 0.0, 0.0])),
+)]
+struct SprungTree {
+    omega: f64,
+    m1: f64,
+    k1: f64,
+    r1: f64,
+    c1: f64,
+    tilt: f64,
+    k4: f64,
 }
 
 /// Weights of the 8th-order central first derivative at offsets 1..=4 (antisymmetric).
@@ -93,9 +127,11 @@ fn check_block<const N: usize, const M: usize>(
 }
 
 /// Every parameter random in [0.5, 1.5) (masses and inertias positive, so A stays SPD).
-fn random_model<M, const NQ: usize, const NU: usize, const NB: usize>(rng: &mut Sample) -> M
+fn random_model<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize>(
+    rng: &mut Sample,
+) -> M
 where
-    M: KaneModel<NQ, NU, NB> + Default,
+    M: KaneModel<NQ, NU, NB, NA> + Default,
 {
     let mut m = M::default();
     for p in M::PARAMETERS {
@@ -104,7 +140,13 @@ where
     m
 }
 
-fn random_state<const NQ: usize, const NU: usize, const NB: usize, M: KaneModel<NQ, NU, NB>>(
+fn random_state<
+    const NQ: usize,
+    const NU: usize,
+    const NB: usize,
+    const NA: usize,
+    M: KaneModel<NQ, NU, NB, NA>,
+>(
     rng: &mut Sample,
 ) -> (SVector<f64, NQ>, SVector<f64, NU>) {
     let mut q = SVector::<f64, NQ>::from_fn(|_, _| rng.range(-1.0, 1.0));
@@ -114,29 +156,45 @@ fn random_state<const NQ: usize, const NU: usize, const NB: usize, M: KaneModel<
             q[i] = e[k];
         }
     }
+    for j in M::JOINTS {
+        if j.kind == JointType::Spherical {
+            let e = rng.euler_parameters();
+            let first = j.coordinate.expect("a spherical joint has coordinates");
+            for (k, x) in e.iter().enumerate() {
+                q[first + k] = *x;
+            }
+        }
+    }
     let u = SVector::<f64, NU>::from_fn(|_, _| rng.range(-1.0, 1.0));
     (q, u)
 }
 
-fn random_loads<const NB: usize>(rng: &mut Sample) -> Loads<NB> {
+fn random_loads<const NB: usize, const NA: usize>(rng: &mut Sample) -> Loads<NB, NA> {
     let mut l = Loads::zero();
     for b in 0..NB {
         l.force[b] = Vector3::from(rng.vec3(2.0));
         l.torque[b] = Vector3::from(rng.vec3(0.5));
     }
+    for a in 0..NA {
+        l.joint[a] = rng.range(-1.0, 1.0);
+    }
     l
 }
 
 /// A state-dependent load with a hand-written Jacobian in terms of the kinematics' Jacobian:
-/// F = k1 C_ai^T r + k2 v, M = k3 omega x (C_ai^T a) for a fixed a-frame vector a.
+/// F = k1 C_ai^T r + k2 v, M = k3 omega x (C_ai^T a) for a fixed a-frame vector a, and
+/// actuator input a = k1 omega_{c}[c] of body c = a mod NB, component a mod 3.
 struct SyntheticLoad {
     k: [f64; 3],
     a: Vector3<f64>,
 }
 
 impl SyntheticLoad {
-    fn loads<const NB: usize>(&self, kin: &[BodyKinematics; NB]) -> Loads<NB> {
+    fn loads<const NB: usize, const NA: usize>(&self, kin: &[BodyKinematics; NB]) -> Loads<NB, NA> {
         let mut l = Loads::zero();
+        for a in 0..NA {
+            l.joint[a] = self.k[0] * kin[a % NB].angular_velocity[a % 3];
+        }
         for b in 0..NB {
             let c_t = kin[b].dcm.transpose();
             l.force[b] = self.k[0] * c_t * kin[b].position + self.k[1] * kin[b].velocity;
@@ -145,12 +203,19 @@ impl SyntheticLoad {
         l
     }
 
-    fn jacobian<const NQ: usize, const NU: usize, const NB: usize>(
+    fn jacobian<const NQ: usize, const NU: usize, const NB: usize, const NA: usize>(
         &self,
         kin: &[BodyKinematics; NB],
         jac: &[KinematicsJacobian<NQ, NU>; NB],
-    ) -> LoadsJacobian<NQ, NU, NB> {
-        let mut out = LoadsJacobian::<NQ, NU, NB>::zero();
+    ) -> LoadsJacobian<NQ, NU, NB, NA> {
+        let mut out = LoadsJacobian::<NQ, NU, NB, NA>::zero();
+        for a in 0..NA {
+            let j = &jac[a % NB];
+            out.joint_q
+                .set_row(a, &(self.k[0] * j.angular_velocity_q.row(a % 3)));
+            out.joint_u
+                .set_row(a, &(self.k[0] * j.angular_velocity_u.row(a % 3)));
+        }
         for b in 0..NB {
             let (k, j) = (&kin[b], &jac[b]);
             let c_t: Matrix3<f64> = k.dcm.transpose();
@@ -189,16 +254,18 @@ fn scales<const M: usize, const A: usize, const B: usize>(
     })
 }
 
-fn check_model<M, const NQ: usize, const NU: usize, const NB: usize>(seed: u64, states: usize)
-where
-    M: KaneModel<NQ, NU, NB> + Default,
+fn check_model<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize>(
+    seed: u64,
+    states: usize,
+) where
+    M: KaneModel<NQ, NU, NB, NA> + Default,
 {
     let mut rng = Sample::new(seed);
     let mut worst = [0.0f64; 6];
     for _ in 0..states {
-        let model: M = random_model::<M, NQ, NU, NB>(&mut rng);
-        let (q, u) = random_state::<NQ, NU, NB, M>(&mut rng);
-        let loads = random_loads::<NB>(&mut rng);
+        let model: M = random_model::<M, NQ, NU, NB, NA>(&mut rng);
+        let (q, u) = random_state::<NQ, NU, NB, NA, M>(&mut rng);
+        let loads = random_loads::<NB, NA>(&mut rng);
 
         // 1. Fixed loads: dq'/d(q, u), du'/d(q, u).
         let (qd, ud, jac) = model.derivatives_with_jacobian(&q, &u, |_, _| (loads, None));
@@ -233,6 +300,22 @@ where
             jl.fixed_columns_mut::<3>(3).copy_from(&jac.udot_torque[b]);
             let s = SVector::<f64, NU>::from_fn(|i, _| jl.row(i).amax());
             worst[2] = worst[2].max(check_block("udot_loads", &with, &l6, &jl, &s));
+        }
+        if NA > 0 {
+            let inputs = SVector::<f64, NA>::from(loads.joint);
+            let with = |x: &SVector<f64, NA>| {
+                let mut l = loads;
+                l.joint = std::array::from_fn(|a| x[a]);
+                model.derivatives(&q, &u, |_| l).1
+            };
+            let s = SVector::<f64, NU>::from_fn(|i, _| jac.udot_joint.row(i).amax());
+            worst[2] = worst[2].max(check_block(
+                "udot_joint",
+                &with,
+                &inputs,
+                &jac.udot_joint,
+                &s,
+            ));
         }
 
         // 3. The kinematics' Jacobian.
@@ -308,22 +391,27 @@ where
 
 #[test]
 fn rigid_body_jacobian_matches_central_differences() {
-    check_model::<RigidBody, 7, 6, 1>(11, 10);
+    check_model::<RigidBody, 7, 6, 1, 0>(11, 10);
 }
 
 #[test]
 fn two_body_jacobian_matches_central_differences() {
-    check_model::<TwoBody, 8, 7, 2>(12, 10);
+    check_model::<TwoBody, 8, 7, 2, 0>(12, 10);
 }
 
 #[test]
 fn locked_two_body_jacobian_matches_central_differences() {
-    check_model::<LockedTwoBody, 7, 6, 2>(13, 10);
+    check_model::<LockedTwoBody, 7, 6, 2, 0>(13, 10);
 }
 
 #[test]
 fn five_body_chain_jacobian_matches_central_differences() {
-    check_model::<FiveBodyChain, 11, 10, 5>(14, 5);
+    check_model::<FiveBodyChain, 11, 10, 5, 0>(14, 5);
+}
+
+#[test]
+fn sprung_mounted_tree_jacobian_matches_central_differences() {
+    check_model::<SprungTree, 14, 12, 5, 2>(15, 5);
 }
 
 /// The coupled Jacobian at random states about a fixed reference point near L1, with Encke
@@ -368,7 +456,7 @@ fn check_coupled<M, const NQ: usize, const NU: usize, const NB: usize, const NX:
         ]);
         // Spacecraft rates (0.01 rad/s): u' is then a sum of terms of similar size, so its
         // rounding error, which the differences divide by the step, stays near eps |u'|.
-        let (mut q, u) = random_state::<NQ, NU, NB, M>(&mut rng);
+        let (mut q, u) = random_state::<NQ, NU, NB, 0, M>(&mut rng);
         let mut u = u * 0.01;
         for k in 0..3 {
             q[root.position[k]] = rng.range(-200.0, 200.0); // m
