@@ -229,6 +229,10 @@ fn smatrix(code: &Code, m: &[Vec<Id>]) -> TokenStream {
 fn rmatrix(code: &Code, m: &[Vec<Id>], cols: usize) -> TokenStream {
     let rt = runtime();
     let rows = m.len();
+    if cols == 0 {
+        // `from([])` is ambiguous for an empty matrix.
+        return quote!(#rt::nalgebra::SMatrix::<f64, #rows, 0>::zeros());
+    }
     let columns: Vec<TokenStream> = (0..cols)
         .map(|c| {
             let e: Vec<TokenStream> = (0..rows).map(|r| code.operand(m[r][c])).collect();
