@@ -638,6 +638,47 @@ impl Emit<'_> {
         }
     }
 
+    /// `spring_energy(q)`: the joint springs' potential.
+    fn spring_energy_fn(&self) -> TokenStream {
+        let (rt, nq) = (runtime(), self.nq);
+        let (code, body) = self.code(&[self.eq.spring_energy]);
+        let out = code.operand(self.eq.spring_energy);
+        quote! {
+            fn spring_energy(&self, q: &#rt::nalgebra::SVector<f64, #nq>) -> f64 {
+                #body
+                #out
+            }
+        }
+    }
+
+    /// `has_damping()`: whether some joint damper's coefficient is not zero.
+    fn has_damping_fn(&self) -> TokenStream {
+        let model = self.model;
+        let dampers = model
+            .joints
+            .iter()
+            .filter_map(|j| j.forces.damper)
+            .map(|c| match c {
+                ValueRef::Param(i) => {
+                    let f = &model.params[i];
+                    quote!(self.#f != 0.0)
+                }
+                ValueRef::Number(r) => {
+                    let zero = r.is_zero();
+                    quote!(!#zero)
+                }
+                ValueRef::Constant(i) => {
+                    let zero = model.constants[i] == 0.0;
+                    quote!(!#zero)
+                }
+            });
+        quote! {
+            fn has_damping(&self) -> bool {
+                false #(|| #dampers)*
+            }
+        }
+    }
+
     fn mass_properties_fn(&self) -> TokenStream {
         let (rt, nb) = (runtime(), self.nb);
         let mut mp_roots: Vec<Id> = self.eq.masses.clone();
@@ -742,6 +783,7 @@ pub fn generate(model: &Model, eq: &mut Equations) -> Generated {
     );
     let (mass_fn, forcing_fn) = (emit.mass_matrix_fn(), emit.forcing_fn());
     let (deriv_fn, jac_fn) = (emit.derivatives_fn(), emit.jacobian_fn());
+    let (spring_fn, damping_fn) = (emit.spring_energy_fn(), emit.has_damping_fn());
     let [oq, oa, ow, ok, od, oj] = [
         ops.qdot,
         ops.mass_matrix,
@@ -790,6 +832,8 @@ pub fn generate(model: &Model, eq: &mut Equations) -> Generated {
             #forcing_fn
             #deriv_fn
             #jac_fn
+            #spring_fn
+            #damping_fn
         }
 
         #sizes

@@ -57,6 +57,8 @@ pub struct Equations {
     pub partial_velocities: Vec<Vec<Vec3>>,
     /// Number of joint actuator inputs (their symbols are [`actuator_symbol`]).
     pub actuators: usize,
+    /// The joint springs' potential energy, sum of `k (q - rest)^2 / 2` (J).
+    pub spring_energy: Id,
     /// Partial angular velocities `w_ik = ∂omega^{n i}/∂u_k` of each body, in its own frame,
     /// indexed `[body][speed]` (dimensionless for an angular speed, zero for a linear one).
     pub partial_angular_velocities: Vec<Vec<Vec3>>,
@@ -670,8 +672,11 @@ impl Builder<'_> {
     /// (angular) velocity is the joint axis on the child less the same on the parent, so the
     /// generalized active force of an internal torque (or force) pair `T` along the axis is
     /// exactly `T` (docs/MODEL.md §4).
-    fn joint_forces(&mut self, forcing: &mut [Id]) {
+    ///
+    /// Returns the springs' potential energy.
+    fn joint_forces(&mut self, forcing: &mut [Id]) -> Id {
         let model = self.model;
+        let mut energy = Vec::new();
         for j in &model.joints {
             let (JointKind::Revolute {
                 coordinate, speed, ..
@@ -690,6 +695,8 @@ impl Builder<'_> {
                 let stretch = self.g.sub(self.q[coordinate], rest);
                 let p = self.g.mul(k, stretch);
                 parts.push(self.g.neg(p));
+                let e = self.g.mul(p, stretch);
+                energy.push(self.g.scale(e, Rational::new(1, 2)));
             }
             if let Some(c) = f.damper {
                 let c = self.value(c);
@@ -703,6 +710,7 @@ impl Builder<'_> {
             }
             forcing[speed] = self.g.sum(&parts);
         }
+        self.g.sum(&energy)
     }
 
     /// What the loads need of each body (docs/MODEL.md §4).
@@ -796,7 +804,7 @@ pub fn derive(model: &Model) -> Result<Equations, DerivationError> {
     let partials = b.partials(&states)?;
     let mass_matrix = b.mass_matrix(&partials, &masses, &inertias);
     let mut forcing = b.forcing(&states, &partials, &masses, &inertias, root_frame);
-    b.joint_forces(&mut forcing);
+    let spring_energy = b.joint_forces(&mut forcing);
     let (com, inv_mass) = b.center_of_mass(&states, &masses);
     let (qdot, position_a) =
         b.kinematic_equations(&states, &masses, inv_mass, (a, root_frame), omega_na);
@@ -815,6 +823,7 @@ pub fn derive(model: &Model) -> Result<Equations, DerivationError> {
         partial_velocities: pv,
         partial_angular_velocities: pw,
         actuators: model.actuators.len(),
+        spring_energy,
     })
 }
 

@@ -336,6 +336,12 @@ pub trait KaneModel<const NQ: usize, const NU: usize, const NB: usize, const NA:
     }
     /// Mass and inertia of each body.
     fn mass_properties(&self) -> [MassProperties; NB];
+    /// The joint springs' potential energy at q, sum of `k (q_j - rest)^2 / 2` (J); 0 without
+    /// springs.
+    fn spring_energy(&self, q: &SVector<f64, NQ>) -> f64;
+    /// Whether some joint damper has a coefficient other than zero (then the motion has no
+    /// energy-like integral).
+    fn has_damping(&self) -> bool;
     /// Per-body kinematics at a state.
     fn kinematics(&self, q: &SVector<f64, NQ>, u: &SVector<f64, NU>) -> [BodyKinematics; NB];
     /// Kinematic differential equations q' = f(q, u).

@@ -161,6 +161,8 @@ fn energy(model: &Sprung, q: &SVector<f64, 10>, u: &SVector<f64, 9>) -> f64 {
     let springs = 0.5 * 30.0 * (q[4] - 0.1).powi(2)
         + 0.5 * 25.0 * q[5].powi(2)
         + 0.5 * 40.0 * (q[6] - 0.5).powi(2);
+    // The generated potential agrees with the one written out here.
+    assert!((model.spring_energy(q) - springs).abs() <= 1e-14 * springs.max(1.0));
     kinetic + springs
 }
 

@@ -5,9 +5,11 @@
 //! - the coupled system's Jacobi integral
 //!   `J = T - Omega a3 . H + V`, with T the kinetic energy and H the angular momentum about the
 //!   barycenter, both inertial, and V the Earth and Moon potential of the bodies to second order
-//!   (point masses plus MacCullagh's term). In the rotating frame the potential does not depend
+//!   (point masses plus MacCullagh's term) plus the joint springs' potential. In the rotating
+//!   frame the potential does not depend
 //!   on time, so J is an integral of the motion (the Jacobi constant of the whole spacecraft)
-//!   whenever the loads are gravity and gravity gradient about a natural reference. The model
+//!   whenever the loads are gravity and gravity gradient about a natural reference and no joint
+//!   damper acts. The model
 //!   applies the second-order term as a torque only, not as a force on the center of mass; the
 //!   work of that omitted force changes J by about (I / (m R^2)) ~ 1e-16 relative, far below
 //!   integration error.
@@ -36,10 +38,12 @@ impl<M: KaneModel<NQ, NU, NB>, const NQ: usize, const NU: usize, const NB: usize
         matches!(d.forcing, Forcing::None).then(|| d.model.jacobi(reference))
     }
 
-    /// Whether the coupled system has the Jacobi integral (no sail, natural reference).
+    /// Whether the coupled system has the Jacobi integral (no sail, natural reference, no
+    /// joint damping).
     pub fn is_conservative(&self) -> bool {
         self.environment.sail.is_none()
             && matches!(self.reference.dynamics().forcing, Forcing::None)
+            && !self.model.has_damping()
     }
 
     /// The coupled Jacobi integral J (J) at a sample, if the system is conservative.
@@ -70,6 +74,6 @@ impl<M: KaneModel<NQ, NU, NB>, const NQ: usize, const NU: usize, const NB: usize
                     - gm / (2.0 * n * n * n) * (trace - 3.0 * d_b.dot(&(mp.inertia * d_b)));
             }
         }
-        Some(t - w.dot(&h) + v)
+        Some(t - w.dot(&h) + v + self.model.spring_energy(&s.q))
     }
 }
