@@ -1,5 +1,6 @@
 //! A five-body spacecraft, as a template for your own: a bus with products of inertia, two
-//! solar panels on hinges, a boom on a prismatic joint and a welded instrument.
+//! solar panels on sprung and damped hinges, a boom on a sprung and damped prismatic joint and
+//! a welded instrument tilted on its mount.
 //!
 //! Copy this crate, change the declaration and the numbers, and `cargo run --release --bin
 //! my-kane -- run spacecraft.json --out out/` flies it (README, "Write your own spacecraft").
@@ -9,8 +10,14 @@
 use kane_runtime::kane_model;
 
 /// Bus `Bus` (frame b), panels `PanelPlus` and `PanelMinus` on hinges along b1 at the +b2 and
-/// -b2 faces (a positive hinge angle turns a panel right-handedly about +b1), a boom `Boom` sliding along b3 out of the +b3 face, and a camera `Camera`
-/// welded to the +b1 face.
+/// -b2 faces (a positive hinge angle turns a panel right-handedly about +b1), a boom `Boom`
+/// sliding along b3 out of the +b3 face, and a camera `Camera` welded to the +b1 face with its
+/// frame turned -20 deg about b2 (its boresight c1 tilted toward +b3).
+///
+/// The hinges hold their panels with torsion springs `k_hinge` about the deployed position
+/// (angle 0) and dampers `c_hinge`; the boom is held at its deployed position (extension 0) by
+/// `k_boom` and `c_boom`. Each is a generalized force on its joint's speed,
+/// `-k (q - rest) - c u` (docs/MODEL.md §4).
 ///
 /// q = (e1..e4: Euler parameters of b relative to a; theta_p, theta_m: hinge angles (rad);
 /// ext: boom extension (m); g1..g3: delta = r^{G*/O}, a components (m)).
@@ -34,12 +41,16 @@ use kane_runtime::kane_model;
     body(Boom, mass = m_boom, inertia = diag(ir1, ir1, ir3)),
     body(Camera, mass = m_camera, inertia = diag(ic, ic, ic)),
     joint(revolute(Bus -> PanelPlus, axis = 1, angle = theta_p, speed = w_p,
+        spring = k_hinge, damper = c_hinge,
         at = [0.0, 0.8, 0.0], to_child = [0.0, 1.25, 0.0])),
     joint(revolute(Bus -> PanelMinus, axis = 1, angle = theta_m, speed = w_m,
+        spring = k_hinge, damper = c_hinge,
         at = [0.0, -0.8, 0.0], to_child = [0.0, -1.25, 0.0])),
     joint(prismatic(Bus -> Boom, axis = 3, displacement = ext, speed = v_ext,
+        spring = k_boom, damper = c_boom,
         at = [0.0, 0.0, 0.9], to_child = [0.0, 0.0, 1.0])),
-    joint(weld(Bus -> Camera, at = [0.6, 0.0, 0.0], to_child = [0.1, 0.0, 0.0])),
+    joint(weld(Bus -> Camera, frame = rotate(2, deg(-20)),
+        at = [0.6, 0.0, 0.0], to_child = [0.1, 0.0, 0.0])),
 )]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Spacecraft {
@@ -78,4 +89,12 @@ pub struct Spacecraft {
     pub m_camera: f64,
     /// Camera's principal inertia, a small cube (kg m^2).
     pub ic: f64,
+    /// Torsion stiffness of each panel hinge about the deployed angle (N m/rad).
+    pub k_hinge: f64,
+    /// Viscous damping of each panel hinge (N m s/rad).
+    pub c_hinge: f64,
+    /// Stiffness holding the boom at its deployed extension (N/m).
+    pub k_boom: f64,
+    /// Viscous damping of the boom's slide (N s/m).
+    pub c_boom: f64,
 }

@@ -20,8 +20,10 @@ fn registry() -> Registry {
 }
 
 #[test]
-fn the_scenario_flies_and_conserves_the_jacobi_integral() {
+fn without_damping_the_scenario_conserves_the_jacobi_integral() {
     let mut s = scenario();
+    s.model.params.insert("c_hinge".into(), 0.0);
+    s.model.params.insert("c_boom".into(), 0.0);
     s.duration.revolutions = Some(0.05);
     s.output.interval_revolutions = Some(0.005);
     let report = registry().run(&s, &mut |_, _| {}).unwrap();
@@ -31,14 +33,40 @@ fn the_scenario_flies_and_conserves_the_jacobi_integral() {
         report.trajectory.joint_columns,
         ["theta_p_deg", "theta_m_deg", "ext_m"]
     );
-    // Gravity and gravity gradient about a natural halo: J is an integral of the motion.
-    // rtol 1e-10 over 0.05 rev of a five-body model; the drift is integration error.
+    // Gravity and gravity gradient about a natural halo, springs and no dampers: J (with the
+    // springs' potential) is an integral of the motion. rtol 1e-10 over 0.05 rev of a five-body
+    // model; the drift is integration error.
     let drift = sm.max_coupled_jacobi_relative_drift.unwrap();
     assert!(drift < 1e-10, "coupled Jacobi drift {drift:e}");
     assert!(sm.max_euler_norm_error < 1e-9);
-    // The panel set swinging at 0.002 rad/s has moved.
+    // The undamped panel keeps swinging about its deployed angle within its initial 5 deg.
     let theta_p = report.trajectory.series(|r| r.joints[0]);
-    assert!((theta_p.last().unwrap() - theta_p[0]).abs() > 1.0);
+    let swing = theta_p.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    assert!(swing > 1.0 && swing < 5.0 + 1e-6, "swing {swing} deg");
+}
+
+#[test]
+fn the_damped_hinges_settle_and_the_boom_stays_deployed() {
+    let mut s = scenario();
+    s.duration.revolutions = Some(0.05);
+    s.output.interval_revolutions = Some(0.005);
+    let report = registry().run(&s, &mut |_, _| {}).unwrap();
+    let sm = &report.summary;
+    assert_eq!(sm.stop, "finished");
+    // Damping ratio 0.3 at 0.11 rad/s: the swing decays as exp(-0.033 t), below 1e-6 deg
+    // within 10 min, while 0.05 rev is about 14 hours. No damper: no Jacobi integral.
+    assert!(sm.max_coupled_jacobi_relative_drift.is_none());
+    let last = report.trajectory.rows.last().unwrap();
+    assert!(
+        last.joints[0].abs() < 1e-6 && last.joints[1].abs() < 1e-6,
+        "{:?}",
+        last.joints
+    );
+    // Gravity gradient pulls on the 5 kg boom with about 1e-10 N; the 0.05 N/m spring holds it
+    // (a free boom slid out by 4.4 m in 0.25 rev).
+    let ext = report.trajectory.series(|r| r.joints[2]);
+    let reach = ext.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    assert!(reach < 1e-3, "the boom moved {reach} m");
 }
 
 #[test]
