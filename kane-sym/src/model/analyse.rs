@@ -868,6 +868,82 @@ mod tests {
         );
     }
 
+    fn model(attr: &str) -> Model {
+        let attr: Attribute = syn::parse_str(attr).expect("attribute syntax");
+        let item: ItemStruct = syn::parse_str("struct M { m: f64, i: f64, p: f64 }").unwrap();
+        let mut cx = Ctxt::new();
+        let decls = declarations(&mut cx, &attr);
+        let model = analyse(&mut cx, &item, decls);
+        cx.check().expect("no errors");
+        model.expect("a model")
+    }
+
+    #[test]
+    fn literal_mountings_and_axes_fold_exactly_where_they_can() {
+        let m = model(&format!(
+            "{ROOT} body(P, mass = m, inertia = diag(i, i, i)), body(Q, mass = m, inertia = diag(i, i, i)),
+             body(R, mass = m, inertia = diag(i, i, i)),
+             joint(revolute(B -> P, axis = [0.0, 3.0, 4.0], angle = a, speed = u4,
+                 frame = [rotate(3, deg(90)), rotate(1, deg(-180))], {OFFSETS})),
+             joint(revolute(B -> Q, axis = [1.0, 1.0, 0.0], angle = b, speed = u8,
+                 frame = [rotate(2, deg(30)), rotate(3, p)], {OFFSETS})),
+             joint(weld(B -> R, child_frame = rotate(1, 0.0), {OFFSETS}))"
+        ));
+        let n = |r: i128, d: i128| ValueRef::Number(Rational::new(r, d));
+        // A rational length: the unit vector exactly; quarter turns: an exact permutation.
+        let JointKind::Revolute {
+            axis: JointAxis::Vector { n: v, normalize },
+            ..
+        } = m.joints[0].kind
+        else {
+            panic!("a vector axis")
+        };
+        assert_eq!((v, normalize), ([n(0, 1), n(3, 5), n(4, 5)], false));
+        let Some(Mount::Matrix(c)) = &m.joints[0].frame else {
+            panic!("a folded mounting")
+        };
+        // R3(90) R1(180) = [[0, 1, 0], [1, 0, 0], [0, 0, -1]].
+        assert_eq!(
+            *c,
+            [
+                [n(0, 1), n(1, 1), n(0, 1)],
+                [n(1, 1), n(0, 1), n(0, 1)],
+                [n(0, 1), n(0, 1), n(-1, 1)]
+            ]
+        );
+        // An irrational length and a 30 degree turn: folded f64 constants; a parameter angle
+        // keeps the turns.
+        let JointKind::Revolute {
+            axis: JointAxis::Vector { n: v, .. },
+            ..
+        } = m.joints[1].kind
+        else {
+            panic!("a vector axis")
+        };
+        let ValueRef::Constant(k) = v[0] else {
+            panic!("a constant")
+        };
+        assert_eq!(m.constants[k], 1.0 / 2f64.sqrt());
+        assert!(matches!(v[2], ValueRef::Number(r) if r.is_zero()));
+        let Some(Mount::Turns(t)) = &m.joints[1].frame else {
+            panic!("turns")
+        };
+        assert!(matches!(t[0], Turn::Fixed { axis: 1, .. }));
+        assert!(matches!(t[1], Turn::Param { axis: 2, angle: 2 }));
+        // A zero turn is the identity, exactly.
+        let Some(Mount::Matrix(c)) = &m.joints[2].child_frame else {
+            panic!("a folded mounting")
+        };
+        assert_eq!(
+            *c,
+            [
+                [n(1, 1), n(0, 1), n(0, 1)],
+                [n(0, 1), n(1, 1), n(0, 1)],
+                [n(0, 1), n(0, 1), n(1, 1)]
+            ]
+        );
+    }
+
     #[test]
     fn unused_parameters_are_listed() {
         let (e, unused) = check(

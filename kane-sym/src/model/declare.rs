@@ -716,32 +716,35 @@ fn body(cx: &mut Ctxt, name: &Ident, args: &[Arg]) -> Option<BodyDecl> {
 
 /// The keys of each joint kind.
 fn joint_keys(kind: &str) -> &'static [&'static str] {
-    const MOUNT: [&str; 2] = ["frame", "child_frame"];
-    const FORCES: [&str; 4] = ["spring", "rest", "damper", "actuator"];
-    const REVOLUTE: [&str; 11] = [
-        "axis", "angle", "speed", "at", "to_child", MOUNT[0], MOUNT[1], FORCES[0], FORCES[1],
-        FORCES[2], FORCES[3],
-    ];
-    const PRISMATIC: [&str; 11] = [
-        "axis",
-        "displacement",
-        "speed",
-        "at",
-        "to_child",
-        MOUNT[0],
-        MOUNT[1],
-        FORCES[0],
-        FORCES[1],
-        FORCES[2],
-        FORCES[3],
-    ];
-    const SPHERICAL: [&str; 5] = ["orientation", "angular", "at", "to_child", MOUNT[0]];
-    const WELD: [&str; 4] = ["at", "to_child", MOUNT[0], MOUNT[1]];
     match kind {
-        "revolute" => &REVOLUTE,
-        "prismatic" => &PRISMATIC,
-        "spherical" => &SPHERICAL,
-        _ => &WELD,
+        "revolute" => &[
+            "axis",
+            "angle",
+            "speed",
+            "at",
+            "to_child",
+            "frame",
+            "child_frame",
+            "spring",
+            "rest",
+            "damper",
+            "actuator",
+        ],
+        "prismatic" => &[
+            "axis",
+            "displacement",
+            "speed",
+            "at",
+            "to_child",
+            "frame",
+            "child_frame",
+            "spring",
+            "rest",
+            "damper",
+            "actuator",
+        ],
+        "spherical" => &["orientation", "angular", "at", "to_child", "frame"],
+        _ => &["at", "to_child", "frame", "child_frame"],
     }
 }
 
