@@ -32,6 +32,7 @@ fn bench<const NQ: usize, const NU: usize, const NB: usize, M: KaneModel<NQ, NU,
     let loads = Loads::<NB> {
         force: [Vector3::new(1e-3, -2e-3, 5e-4); NB],
         torque: [Vector3::new(1e-6, 2e-6, -1e-6); NB],
+        joint: [],
     };
     let mut g = c.benchmark_group(name);
     g.bench_function("qdot", |b| {

@@ -113,7 +113,7 @@ impl Builder<'_> {
     fn mount(&mut self, mount: Option<&Mount>) -> Rotation {
         let m = match mount {
             None => return Rotation::Identity,
-            Some(Mount::Matrix(m)) => m.map(|row| self.values(row)),
+            Some(Mount::Matrix(m)) => (**m).map(|row| self.values(row)),
             Some(Mount::Turns(turns)) => {
                 let mut m = Rotation::Identity.matrix(&mut self.g);
                 for t in turns {

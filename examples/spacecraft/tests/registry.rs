@@ -80,6 +80,32 @@ fn unknown_joint_names_are_errors_naming_the_expected_keys() {
     );
 }
 
+#[kane_runtime::kane_model(
+    reference = rotating(axis = 3, rate = omega),
+    root = floating(Bus, orientation = euler_parameters, angular = [w1, w2, w3], linear = [v1, v2, v3]),
+    body(Bus, mass = 500.0, inertia = diag(200.0, 210.0, 190.0)),
+    body(Payload, mass = 20.0, inertia = diag(1.0, 1.2, 0.8)),
+    joint(spherical(Bus -> Payload, orientation = euler_parameters(p1, p2, p3, p4),
+        angular = [x1, x2, x3], at = [0.0, 0.0, 1.0], to_child = [0.0, 0.0, 0.3])),
+)]
+struct Gimballed {
+    omega: f64,
+}
+
+#[test]
+fn a_scenario_for_a_model_with_a_spherical_joint_is_refused_clearly() {
+    let registry = Registry::with(&[model::<Gimballed>("gimballed")]).unwrap();
+    let mut s = scenario();
+    s.model.kind = "gimballed".into();
+    s.model.params.clear();
+    s.initial.joints.clear();
+    let err = registry.run(&s, &mut |_, _| {}).unwrap_err().to_string();
+    assert!(
+        err.contains("spherical joint (`Bus` -> `Payload`)"),
+        "{err}"
+    );
+}
+
 #[test]
 fn the_program_runs_the_scenario_file_and_answers_derivative_requests() {
     let exe = env!("CARGO_BIN_EXE_my-kane");

@@ -433,7 +433,7 @@ fn mount(cx: &mut Ctxt, names: &mut Names, decl: &MountDecl) -> Mount {
                 std::array::from_fn(|j| (0..3).map(|k| m[i][k] * r[k][j]).sum())
             });
         }
-        return Mount::Matrix(m.map(|row| row.map(|x| names.folded(x))));
+        return Mount::Matrix(Box::new(m.map(|row| row.map(|x| names.folded(x)))));
     }
     let turns = decl
         .iter()
@@ -904,7 +904,7 @@ mod tests {
         };
         // R3(90) R1(180) = [[0, 1, 0], [1, 0, 0], [0, 0, -1]].
         assert_eq!(
-            *c,
+            **c,
             [
                 [n(0, 1), n(1, 1), n(0, 1)],
                 [n(1, 1), n(0, 1), n(0, 1)],
@@ -935,7 +935,7 @@ mod tests {
             panic!("a folded mounting")
         };
         assert_eq!(
-            *c,
+            **c,
             [
                 [n(1, 1), n(0, 1), n(0, 1)],
                 [n(0, 1), n(1, 1), n(0, 1)],

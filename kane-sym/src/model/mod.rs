@@ -48,7 +48,7 @@ pub enum Turn {
 #[derive(Clone, Debug)]
 pub enum Mount {
     /// Every angle a literal: the product folded into one matrix at compile time, row-major.
-    Matrix([[ValueRef; 3]; 3]),
+    Matrix(Box<[[ValueRef; 3]; 3]>),
     /// Some angle a parameter: the turns, multiplied out symbolically.
     Turns(Vec<Turn>),
 }
