@@ -7,15 +7,27 @@
 //!   paper eqs. 34-36 with the sign fix of docs/MODEL.md §7) and its variational equations
 //!   (state-transition matrix and sensitivity to the normal);
 //! - [`shooting`]: the multiple-shooting problem (eqs. 37-39), minimum-norm Newton, and the
-//!   independent re-flight of the designed normals.
+//!   independent re-flight of the designed normals, over any [`segments::SegmentModel`];
+//! - [`coupled`]: the turn of the coupled model's spacecraft at a patch time (paper VI.IV),
+//!   and the coupled model as a segment model, so the same shooting designs corrections in it.
 //!
 //! Nondimensional (L*, t*) in the rotating frame `a`, normals in `l` components, unless a name
-//! ends in `_km` or `_m_s`. This is the decoupled design: the spacecraft is a point with a sail
-//! normal it can turn instantaneously.
+//! ends in `_km` or `_m_s`. With [`TurnAndHold`] as the segment model this is the decoupled
+//! design (the spacecraft is a point with a sail normal it can turn instantaneously); with
+//! [`CoupledSegments`] every segment is the coupled orbit-attitude model flown from the turn.
 
+pub mod coupled;
+pub mod flight;
+pub mod segments;
 pub mod shooting;
 pub mod turn_and_hold;
 
+pub use coupled::{CoupledSegments, FiniteDifferenceSteps, Hold};
+pub use flight::{
+    fly_station_keeping, fly_turn_and_hold, recoverable_offset, ControlledRun, CoupledOutcome,
+    DesignModel, FlownSegment, Replan, StationKeepingPlan, TurnAndHoldPlan,
+};
+pub use segments::SegmentModel;
 pub use shooting::{
     design_on_reference, BoxHalfWidths, ControlError, Design, Guess, Problem, SolverOptions,
     MAX_PATCH_POINTS,

@@ -27,6 +27,7 @@
 //! halving line search (watchdog 0) stalls on the paper's case, as the experiment
 //! found for Armijo.
 
+use super::segments::SegmentModel;
 use super::turn_and_hold::{normal_in_sunlight_frame, TurnAndHold};
 use crate::constants::{velocity_unit_m_s, L_STAR_KM};
 use crate::cr3bp::{Forcing, OutsideSpan, ReferenceTrajectory, State};
@@ -143,6 +144,61 @@ pub enum ControlError {
     /// A propagation failed (of the initial guess, or of the re-flown normals).
     #[error("propagation failed: {0}")]
     Integrate(#[from] IntegrateError),
+    /// A coupled-model segment could not be set up or flown.
+    #[error("coupled segment: {0}")]
+    Coupled(#[from] crate::coupled::CoupledError),
+    /// The first design of a window has no solution.
+    #[error("no turn-and-hold solution over the window ({stop} after {iterations} iterations, residual {residual:.2e}, largest: {worst}); best re-flown miss {miss_km:.1} km, {miss_m_s:.3} m/s; box faces at their limits: {box_faces}; segments edge-on to the Sun: {edge_on:?}. The start is {offset_km:.1} km, {offset_m_s:.3} m/s off the reference; along the same offset the window recovers at most {recoverable_km:.1} km, {recoverable_m_s:.3} m/s")]
+    Infeasible {
+        /// Why the iteration stopped.
+        stop: &'static str,
+        /// Newton iterations taken.
+        iterations: usize,
+        /// |F| reached (nondimensional).
+        residual: f64,
+        /// The constraint group with the largest residual.
+        worst: String,
+        /// Best re-flown final position error (km).
+        miss_km: f64,
+        /// Best re-flown final velocity error (m/s).
+        miss_m_s: f64,
+        /// Box components at or beyond a face, e.g. "x, z'".
+        box_faces: String,
+        /// Segments whose normal is within 3 deg of edge-on.
+        edge_on: Vec<usize>,
+        /// The start's offset from the reference (km).
+        offset_km: f64,
+        /// The start's velocity offset from the reference (m/s).
+        offset_m_s: f64,
+        /// The largest recoverable offset along the same direction (km); 0 if none.
+        recoverable_km: f64,
+        /// Its velocity part (m/s).
+        recoverable_m_s: f64,
+    },
+    /// Zero designs asked for.
+    #[error("iterations must be at least 1 (the first design)")]
+    Iterations,
+    /// The control window is not inside the run.
+    #[error("the control window {t_start_s:.0} s .. {t_end_s:.0} s must lie inside the run (0 .. {run_end_s:.0} s)")]
+    OutsideRun {
+        /// Window start (s).
+        t_start_s: f64,
+        /// Window end (s).
+        t_end_s: f64,
+        /// The run's end (s).
+        run_end_s: f64,
+    },
+    /// A station-keeping horizon shorter than two patch spacings, or a non-positive one.
+    #[error("the station-keeping horizon ({horizon_s:.0} s) must be positive and at least two patch spacings ({spacing_s:.0} s)")]
+    Horizon {
+        /// Horizon (s).
+        horizon_s: f64,
+        /// Patch spacing (s).
+        spacing_s: f64,
+    },
+    /// A coupled-model segment ended before its end time (collision, step budget, ...).
+    #[error("{0}")]
+    Segment(String),
 }
 
 /// Settings of the Newton iteration.
@@ -190,11 +246,13 @@ pub struct Guess {
     pub normals_l: Vec<Vector3<f64>>,
 }
 
-/// A turn-and-hold multiple-shooting problem.
+/// A turn-and-hold multiple-shooting problem. `D` propagates one segment: the paper's
+/// point-mass [`TurnAndHold`] model by default, or the coupled model
+/// ([`super::coupled::CoupledSegments`]).
 #[derive(Debug, Clone, PartialEq)]
-pub struct Problem {
-    /// The turn-and-hold dynamics (a_c fixed by the reference).
-    pub dynamics: TurnAndHold,
+pub struct Problem<D = TurnAndHold> {
+    /// The segment dynamics (for [`TurnAndHold`], a_c fixed by the reference).
+    pub dynamics: D,
     /// Start time t_i (nondimensional, 0 at the reference epoch).
     pub t_start: f64,
     /// The fixed start state (nondimensional, `a` frame).
@@ -284,8 +342,26 @@ impl Problem {
             patch_points,
             half_widths,
         };
+        if !(sail.ac.is_finite() && sail.ac > 0.0) {
+            return Err(ControlError::NotFinite("a_c"));
+        }
         p.validate()?;
         Ok(p)
+    }
+}
+
+impl<D> Problem<D> {
+    /// The same problem with its segments propagated by `dynamics` (e.g. the coupled model).
+    pub fn with_dynamics<E>(self, dynamics: E) -> Problem<E> {
+        Problem {
+            dynamics,
+            t_start: self.t_start,
+            start: self.start,
+            t_end: self.t_end,
+            target: self.target,
+            patch_points: self.patch_points,
+            half_widths: self.half_widths,
+        }
     }
 
     /// The default guess: patch states on the reference at the patch times, every normal the
@@ -334,9 +410,6 @@ impl Problem {
         if !self.target.iter().all(|v| v.is_finite()) {
             return Err(ControlError::NotFinite("the target state"));
         }
-        if !(self.dynamics.ac.is_finite() && self.dynamics.ac > 0.0) {
-            return Err(ControlError::NotFinite("a_c"));
-        }
         Ok(())
     }
 
@@ -368,6 +441,9 @@ impl Problem {
         self.half_widths.nondimensional() * (1.0 - opts.design_margin)
     }
 
+}
+
+impl<D: SegmentModel> Problem<D> {
     /// Pack a guess into a design vector; eta = sqrt(max(U_s1, 0)), and the box slacks from
     /// the guess's own final state (clamped to a small positive value outside the box).
     pub fn design_vector(
