@@ -96,6 +96,9 @@ pub enum Error {
     /// The coupled simulation failed.
     #[error(transparent)]
     Coupled(#[from] CoupledError),
+    /// A turn-and-hold control problem that cannot be set up, flown or solved.
+    #[error("control: {0}")]
+    Control(#[from] kane_runtime::control::ControlError),
     /// A bad argument value that clap cannot check by itself.
     #[error("{0}")]
     Argument(String),

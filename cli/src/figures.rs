@@ -3,7 +3,12 @@
 use std::path::Path;
 
 use crate::error::Error;
-use crate::plot::{plot_orbit_projections, plot_series, plot_stacked, Series};
+use plotters::style::RGBColor;
+
+use crate::control::ControlPaths;
+use crate::plot::{
+    plot_orbit_projections, plot_projections, plot_series, plot_stacked, Mark, Series, Track,
+};
 use crate::simulation::Report;
 
 /// The quantities of one run that the figures draw.
@@ -121,7 +126,83 @@ pub fn figures(curves: &[Curves], dashed: &[bool], out: &Path, title: &str) -> R
     .map_err(Error::from)
 }
 
-/// The figures of one `kane run`.
+/// The figures of one `kane run` (with `control.png` for a controlled run).
 pub fn run_figures(report: &Report, out: &Path, title: &str) -> Result<(), Error> {
-    figures(&[Curves::from_report(report, title)], &[false], out, title)
+    figures(&[Curves::from_report(report, title)], &[false], out, title)?;
+    if let Some(control) = &report.control {
+        control_figure(report, &control.paths, &out.join("control.png"), title)?;
+    }
+    Ok(())
+}
+
+/// Figs. 25-27 in one: the reference (blue), the start (red dot), the target (black dot), the
+/// patch points (green), the initial multiple-shooting arcs (grey), the designed path (point
+/// mass, orange) and the coupled corrected path (G* of the run, purple), in the a1-a2, a1-a3 and
+/// a2-a3 planes (km).
+pub fn control_figure(
+    report: &Report,
+    paths: &ControlPaths,
+    path: &Path,
+    title: &str,
+) -> Result<(), Error> {
+    let (t_a, t_b) = paths.span_s;
+    let coupled: Vec<[f64; 3]> = report
+        .trajectory
+        .rows
+        .iter()
+        .filter(|r| r.t_s >= t_a && r.t_s <= t_b)
+        .map(|r| r.center_of_mass_km())
+        .collect();
+    let start = [paths.start];
+    let target = [paths.target];
+    let mut tracks = vec![Track {
+        label: "reference",
+        color: RGBColor(31, 119, 180),
+        points: &paths.reference,
+        mark: Mark::Line,
+    }];
+    if !paths.initial_arcs.is_empty() {
+        tracks.push(Track {
+            label: "initial multiple-shooting arcs",
+            color: RGBColor(150, 150, 150),
+            points: &paths.initial_arcs,
+            mark: Mark::Line,
+        });
+    }
+    if !paths.designed.is_empty() {
+        tracks.push(Track {
+            label: "designed path (point mass)",
+            color: RGBColor(255, 127, 14),
+            points: &paths.designed,
+            mark: Mark::Line,
+        });
+    }
+    tracks.extend([
+        Track {
+            label: "coupled, corrected (G*)",
+            color: RGBColor(148, 103, 189),
+            points: &coupled,
+            mark: Mark::Line,
+        },
+        Track {
+            label: "patch points",
+            color: RGBColor(44, 160, 44),
+            points: &paths.patch_points,
+            mark: Mark::Dots,
+        },
+        Track {
+            label: "start",
+            color: RGBColor(214, 39, 40),
+            points: &start,
+            mark: Mark::Dots,
+        },
+        Track {
+            label: "target",
+            color: RGBColor(0, 0, 0),
+            points: &target,
+            mark: Mark::Dots,
+        },
+    ]);
+    plot_projections(path, &format!("{title}: turn-and-hold corrections, a frame"), &tracks)
+        .map_err(Error::from)
 }

@@ -14,7 +14,8 @@
 //!
 //! - [`registry`]: the registered models and what the commands do with each;
 //! - [`scenario`]: the scenario file schema; [`simulation`]: a scenario flown as a coupled run,
-//!   with its trajectory table and summary; [`derivative`]: `kane derivative` requests;
+//!   with its trajectory table and summary; [`control`]: its turn-and-hold corrections;
+//!   [`derivative`]: `kane derivative` requests;
 //! - [`sweep`]: many runs of one base scenario, shards and their merge;
 //! - [`validate`]: the checks shared by requests and scenario files;
 //! - [`plot`], [`figures`]: every figure kane draws; [`orbit_report`]: one orbit as JSON or text;
@@ -25,6 +26,7 @@
 #![warn(missing_docs)]
 
 pub mod commands;
+pub mod control;
 pub mod derivative;
 pub mod error;
 pub mod figures;

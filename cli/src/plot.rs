@@ -767,11 +767,48 @@ pub fn plot_orbit_projections(
     title: &str,
     tracks: &[(&str, &[[f64; 3]])],
 ) -> Result<(), PlotError> {
+    let tracks: Vec<Track> = tracks
+        .iter()
+        .enumerate()
+        .map(|(k, &(label, points))| Track {
+            label,
+            color: PALETTE[k % PALETTE.len()],
+            points,
+            mark: Mark::Line,
+        })
+        .collect();
+    plot_projections(path, title, &tracks)
+}
+
+/// How a [`Track`] is drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mark {
+    /// A line through the points (broken at non-finite points), a dot at its first point.
+    Line,
+    /// A filled dot at every point.
+    Dots,
+}
+
+/// One labelled set of points (km) of [`plot_projections`].
+pub struct Track<'a> {
+    /// Legend label.
+    pub label: &'a str,
+    /// Color.
+    pub color: RGBColor,
+    /// Points in km, `a` frame; non-finite points break a line.
+    pub points: &'a [[f64; 3]],
+    /// Line or dots.
+    pub mark: Mark,
+}
+
+/// Draw the x-y, x-z and y-z projections of `tracks` into the PNG `path` (each with its own
+/// color and mark), with a legend at the right. Each panel has its own ranges.
+pub fn plot_projections(path: &Path, title: &str, tracks: &[Track]) -> Result<(), PlotError> {
     let range = |k: usize| {
         finite_range(
             tracks
                 .iter()
-                .flat_map(|(_, p)| p.iter())
+                .flat_map(|t| t.points.iter())
                 .filter(|p| p.iter().all(|v| v.is_finite()))
                 .map(|p| p[k]),
         )
@@ -787,7 +824,7 @@ pub fn plot_orbit_projections(
     };
     let longest = tracks
         .iter()
-        .map(|(n, _)| n.chars().count())
+        .map(|t| t.label.chars().count())
         .max()
         .unwrap_or(0);
     let legend_width = (60 + 9 * longest as u32).clamp(120, 420);
@@ -825,9 +862,21 @@ pub fn plot_orbit_projections(
             .bold_line_style(RGBColor(205, 205, 205))
             .draw()
             .map_err(|e| err(e.to_string()))?;
-        for (k, (_, points)) in tracks.iter().enumerate() {
-            let c = PALETTE[k % PALETTE.len()];
-            let runs = finite_runs(points.iter().map(|p| {
+        for track in tracks {
+            let c = track.color;
+            if track.mark == Mark::Dots {
+                chart
+                    .draw_series(
+                        track
+                            .points
+                            .iter()
+                            .filter(|p| p.iter().all(|v| v.is_finite()))
+                            .map(|p| Circle::new((p[i], p[j]), 5, c.filled())),
+                    )
+                    .map_err(|e| err(e.to_string()))?;
+                continue;
+            }
+            let runs = finite_runs(track.points.iter().map(|p| {
                 if p.iter().all(|v| v.is_finite()) {
                     (p[i], p[j])
                 } else {
@@ -852,11 +901,8 @@ pub fn plot_orbit_projections(
                 .map_err(|e| err(e.to_string()))?;
         }
     }
-    let entries: Vec<(&str, RGBColor, bool)> = tracks
-        .iter()
-        .enumerate()
-        .map(|(k, (name, _))| (*name, PALETTE[k % PALETTE.len()], false))
-        .collect();
+    let entries: Vec<(&str, RGBColor, bool)> =
+        tracks.iter().map(|t| (t.label, t.color, false)).collect();
     draw_legend_list(&legend, &entries, 70).map_err(err)?;
     root.present().map_err(|e| err(e.to_string()))?;
     Ok(())

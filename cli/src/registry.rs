@@ -32,7 +32,7 @@ pub struct RegisteredModel {
 /// Registers the `#[kane_model]` struct `M` under `name`.
 pub fn model<M>(name: &'static str) -> RegisteredModel
 where
-    M: ModelSizes + Default + 'static,
+    M: ModelSizes + Default + Sync + 'static,
 {
     RegisteredModel {
         name,
@@ -61,7 +61,7 @@ struct Run<'a, 'p> {
     progress: Progress<'p>,
 }
 
-impl<M: Default> SizeVisitor<M> for Run<'_, '_> {
+impl<M: Default + Sync> SizeVisitor<M> for Run<'_, '_> {
     type Output = Result<Report, Error>;
     fn visit<const NQ: usize, const NU: usize, const NB: usize, const NX: usize, const NS: usize>(
         self,
@@ -73,7 +73,7 @@ impl<M: Default> SizeVisitor<M> for Run<'_, '_> {
     }
 }
 
-fn run_entry<M: ModelSizes + Default>(
+fn run_entry<M: ModelSizes + Default + Sync>(
     scenario: &Scenario,
     progress: Progress,
 ) -> Result<Report, Error> {

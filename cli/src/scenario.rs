@@ -57,6 +57,9 @@ pub struct Scenario {
     /// Stop and rectification bounds on |delta|.
     #[serde(default)]
     pub stop: StopSpec,
+    /// Turn-and-hold corrections of a sail's orbit by its attitude (sail references only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub control: Option<ControlSpec>,
 }
 
 /// The spacecraft: a registered model and its parameters (SI).
@@ -296,6 +299,90 @@ pub struct StopSpec {
     /// Re-base the reference on G* when |delta| exceeds this (km); integrated reference only.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rectify_above_km: Option<f64>,
+}
+
+/// Turn-and-hold corrections (paper Section VI.III-VI.IV): the sail normal b1 is turned at
+/// patch times and held fixed in the sunlight frame in between. Times in revolutions of the
+/// reference orbit from its epoch.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ControlSpec {
+    /// One correction window: fly uncorrected to `start_revolutions`, design the normals that
+    /// bring G* into the box around the reference at `end_revolutions`, fly them.
+    TurnAndHold {
+        /// `decoupled` (the paper's point-mass design) or `coupled` (designed in the coupled
+        /// model); default decoupled.
+        #[serde(default)]
+        design_model: DesignModelSpec,
+        /// Start of the window (revolutions).
+        start_revolutions: f64,
+        /// End of the window (revolutions).
+        end_revolutions: f64,
+        /// Intermediate patch points (default 7, as in the paper).
+        #[serde(default = "seven")]
+        patch_points: usize,
+        /// Box around the reference state at the window's end.
+        #[serde(default, rename = "box")]
+        half_widths: BoxSpec,
+        /// Designs in all: the first, then a re-design from the coupled state at each
+        /// following patch point up to this many (default 1).
+        #[serde(default = "one")]
+        iterations: usize,
+    },
+    /// Receding-horizon station keeping for the rest of the run.
+    StationKeeping {
+        /// `decoupled` or `coupled`; default decoupled.
+        #[serde(default)]
+        design_model: DesignModelSpec,
+        /// First re-plan (revolutions; default 0).
+        #[serde(default)]
+        start_revolutions: f64,
+        /// Look-ahead of each design (revolutions).
+        horizon_revolutions: f64,
+        /// Time between re-plans and between a design's patch points (revolutions).
+        patch_spacing_revolutions: f64,
+        /// Box around each design's target.
+        #[serde(default, rename = "box")]
+        half_widths: BoxSpec,
+    },
+}
+
+fn seven() -> usize {
+    7
+}
+
+fn one() -> usize {
+    1
+}
+
+/// Which model designs the corrections.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum DesignModelSpec {
+    /// The paper's point-mass turn-and-hold model.
+    #[default]
+    Decoupled,
+    /// The coupled orbit-attitude model.
+    Coupled,
+}
+
+/// Half-widths of the box around a target state, per component, `a` frame.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct BoxSpec {
+    /// Position half-width (km; default 20).
+    pub position_km: f64,
+    /// Velocity half-width (m/s; default 0.1).
+    pub velocity_m_s: f64,
+}
+
+impl Default for BoxSpec {
+    fn default() -> Self {
+        BoxSpec {
+            position_km: 20.0,
+            velocity_m_s: 0.1,
+        }
+    }
 }
 
 impl Scenario {

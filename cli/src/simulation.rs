@@ -387,6 +387,8 @@ pub struct Report {
     pub trajectory: Trajectory,
     /// What `summary.json` holds.
     pub summary: Summary,
+    /// `control.json` and the control figure's paths, for a scenario with a `control` section.
+    pub control: Option<crate::control::ControlReport>,
 }
 
 /// The root's orientation from `initial.orientation` (default aligned).
@@ -411,10 +413,11 @@ fn orientation(s: &Scenario) -> Result<[f64; 4], Error> {
     }
 }
 
-/// omega^{a b} in root-frame components from `initial.angular_velocity` (rad/s).
-fn angular_velocity(s: &Scenario, e: &[f64; 4]) -> Result<Vector3<f64>, Error> {
+/// The body rates `initial.angular_velocity` gives (`body_rad_s` or the spin), root-frame
+/// components (rad/s), without the sunlight frame's rate.
+pub fn specified_rates(s: &Scenario) -> Result<Vector3<f64>, Error> {
     let w = &s.initial.angular_velocity;
-    let omega_ab = match (&w.body_rad_s, w.spin_rad_s, w.spin_axis) {
+    let rates = match (&w.body_rad_s, w.spin_rad_s, w.spin_axis) {
         (Some(_), Some(_), _) => {
             return Err(Error::key(
                 "initial.angular_velocity",
@@ -442,8 +445,13 @@ fn angular_velocity(s: &Scenario, e: &[f64; 4]) -> Result<Vector3<f64>, Error> {
         }
         (None, None, None) => [0.0; 3],
     };
-    let mut omega_ab = Vector3::from(omega_ab);
-    if w.track_sunlight {
+    Ok(Vector3::from(rates))
+}
+
+/// omega^{a b} in root-frame components from `initial.angular_velocity` (rad/s).
+fn angular_velocity(s: &Scenario, e: &[f64; 4]) -> Result<Vector3<f64>, Error> {
+    let mut omega_ab = specified_rates(s)?;
+    if s.initial.angular_velocity.track_sunlight {
         // The sunlight frame turns at -W_l about a3 relative to a.
         let l_rate = Vector3::new(0.0, 0.0, -SUNLIGHT_RATE / t_star_s());
         omega_ab += dcm_from_euler_parameters(e).transpose() * l_rate;
@@ -685,7 +693,7 @@ pub fn run_model<
     progress: Progress,
 ) -> Result<Report, Error>
 where
-    M: KaneModel<NQ, NU, NB>,
+    M: KaneModel<NQ, NU, NB> + Sync,
 {
     configure(&mut model, &s.model.kind, &s.model.params, omega_rad_s())
         .map_err(|e| Error::key("model.params", e.to_string()))?;
@@ -717,7 +725,7 @@ fn fly<M, const NQ: usize, const NU: usize, const NB: usize, const NX: usize>(
     progress: Progress,
 ) -> Result<Report, Error>
 where
-    M: KaneModel<NQ, NU, NB>,
+    M: KaneModel<NQ, NU, NB> + Sync,
 {
     let root = M::FLOATING_ROOT
         .ok_or_else(|| Error::key("model.kind", "the model has no floating root"))?;
@@ -764,7 +772,29 @@ where
         interrupt: crate::interrupt::flag(),
     };
     let started = Instant::now();
-    let result = run(&system, y0, &opts, &mut |t| progress(t, t_end))?;
+    let (result, control) = match &s.control {
+        None => (run(&system, y0, &opts, &mut |t| progress(t, t_end))?, None),
+        Some(spec) => {
+            let reference = match &refr.stored {
+                Some(traj) => traj.clone(),
+                None => ReferenceTrajectory::periodic(
+                    &periodic_orbit(&s.reference)?
+                        .ok_or_else(|| Error::key("control", "needs a periodic sail reference"))?,
+                )?,
+            };
+            let (result, report) = crate::control::fly(
+                &system,
+                s,
+                spec,
+                &reference,
+                (q0, u0),
+                y0,
+                &opts,
+                &mut |t| progress(t, t_end),
+            )?;
+            (result, Some(report))
+        }
+    };
     let wall = started.elapsed().as_secs_f64();
     let trajectory = tabulate(&system, &root, &refr, &result, period_s);
     let summary = summarize(s, &refr, t_end, period_s, &trajectory, &result, wall);
@@ -772,6 +802,7 @@ where
         stop: result.stop,
         trajectory,
         summary,
+        control,
     })
 }
 

@@ -95,6 +95,12 @@ pub fn write(report: &Report, out: &Path, title: &str, plots: bool) -> Result<()
         out.join("summary.json"),
         serde_json::to_string_pretty(&report.summary).expect("summary serialises"),
     )?;
+    if let Some(control) = &report.control {
+        write(
+            out.join("control.json"),
+            serde_json::to_string_pretty(&control.json).expect("control report serialises"),
+        )?;
+    }
     if plots {
         run_figures(report, out, title)?;
     }

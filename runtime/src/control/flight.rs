@@ -267,7 +267,22 @@ where
         };
         let design = match model {
             DesignModel::Decoupled => problem.solve(&guess, solver)?,
-            DesignModel::Coupled => problem.with_dynamics(self.segments).solve(&guess, solver)?,
+            DesignModel::Coupled => {
+                // The point-mass design, when it exists, is the coupled design's first guess:
+                // it differs from the coupled one by the normal's drift in `l` over a
+                // segment, and starting there saves Newton iterations of 19 coupled runs per
+                // segment each.
+                let point_mass = problem.solve(&guess, solver)?;
+                let guess = if point_mass.newton_converged {
+                    Guess {
+                        patch_states: point_mass.patch_states[1..].to_vec(),
+                        normals_l: point_mass.normals_l.clone(),
+                    }
+                } else {
+                    guess
+                };
+                problem.with_dynamics(self.segments).solve(&guess, solver)?
+            }
         };
         Ok(Replan {
             t_s,
