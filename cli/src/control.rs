@@ -15,7 +15,7 @@ use kane_runtime::KaneModel;
 use serde::Serialize;
 
 use crate::error::Error;
-use crate::scenario::{BoxSpec, ControlSpec, DesignModelSpec, Scenario};
+use crate::scenario::{BoxSpec, ControlSpec, DesignModelSpec, ReferenceMode, Scenario};
 use crate::validate::finite;
 use kane_runtime::display::rounded;
 
@@ -222,6 +222,12 @@ fn check_scenario(s: &Scenario, reference: &ReferenceTrajectory) -> Result<(), E
             "the spacecraft has no sail (environment.sail): turning it cannot steer its orbit",
         ));
     }
+    if s.reference_mode != ReferenceMode::Stored {
+        return Err(Error::key(
+            "control",
+            "needs \"reference_mode\": \"stored\": the corrections steer G* to the periodic reference orbit, and an integrated reference itself leaves the unstable sail orbit within about 1.5 revolutions",
+        ));
+    }
     if s.stop.rectify_above_km.is_some() {
         return Err(Error::key(
             "control",
@@ -316,7 +322,10 @@ where
             };
             let run = fly_turn_and_hold(&segments, y0, opts, &plan, progress)?;
             let paths = turn_and_hold_paths(reference, &run, &plan)?;
-            Ok((run.run.clone(), report("turn_and_hold", model, &plan.half_widths, &run, paths)))
+            Ok((
+                run.run.clone(),
+                report("turn_and_hold", model, &plan.half_widths, &run, paths),
+            ))
         }
         ControlSpec::StationKeeping {
             design_model: dm,
@@ -376,7 +385,10 @@ where
                 designed: Vec::new(),
                 span_s: (run.start.0, opts.t_end),
             };
-            Ok((run.run.clone(), report("station_keeping", model, &plan.half_widths, &run, paths)))
+            Ok((
+                run.run.clone(),
+                report("station_keeping", model, &plan.half_widths, &run, paths),
+            ))
         }
     }
 }

@@ -203,6 +203,10 @@ pub fn control_figure(
             mark: Mark::Dots,
         },
     ]);
-    plot_projections(path, &format!("{title}: turn-and-hold corrections, a frame"), &tracks)
-        .map_err(Error::from)
+    plot_projections(
+        path,
+        &format!("{title}: turn-and-hold corrections, a frame"),
+        &tracks,
+    )
+    .map_err(Error::from)
 }

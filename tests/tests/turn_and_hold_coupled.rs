@@ -88,7 +88,9 @@ fn coupled_segments_of_a_spherical_sail_reproduce_the_decoupled_model() {
     eprintln!("end-state gap {gap:e}");
     assert!(gap < 1e-11, "coupled vs decoupled end state: {gap:e}");
 
-    let arc_c = segments.propagate_variational(&s0, t0, t1, &u, 0.0).unwrap();
+    let arc_c = segments
+        .propagate_variational(&s0, t0, t1, &u, 0.0)
+        .unwrap();
     let arc_d = point.propagate_variational(&s0, t0, t1, &u, 1e-13).unwrap();
     // Central differences with steps 1e-6 (state) and 1e-4 (normal): truncation h^2 (1e-12,
     // 1e-8) and integration noise tol / h (1e-6, 1e-8) relative to entries of order 1, and a

@@ -119,6 +119,22 @@ pub const PAPER_SCENARIOS: &[(&str, &str)] = &[
         include_str!("../../../scenarios/v2_rods_az500_nutation5_gstar_with_o.json"),
     ),
     (
+        "v6_control_coupled_0p2",
+        include_str!("../../../scenarios/v6_control_coupled_0p2.json"),
+    ),
+    (
+        "v6_control_decoupled_0p2",
+        include_str!("../../../scenarios/v6_control_decoupled_0p2.json"),
+    ),
+    (
+        "v6_control_decoupled_0p2_iterated",
+        include_str!("../../../scenarios/v6_control_decoupled_0p2_iterated.json"),
+    ),
+    (
+        "v6_station_keeping_2rev",
+        include_str!("../../../scenarios/v6_station_keeping_2rev.json"),
+    ),
+    (
         "v6_sail_ac0p01_nospin",
         include_str!("../../../scenarios/v6_sail_ac0p01_nospin.json"),
     ),
@@ -233,6 +249,24 @@ const SETS: &[FigureSet] = &[
             ("v6_sail_ac0p01_nospin", "no spin", false),
             ("v6_sail_ac0p01_spin0p1", "spin 0.1 rad/s about b1", false),
         ],
+    },
+    FigureSet {
+        file: "v6_control",
+        title: "VI.IV spinning sail, turn-and-hold from 0.2 to 0.7 rev (Figs. 25-27)",
+        runs: &[
+            ("v6_control_decoupled_0p2", "decoupled design", false),
+            (
+                "v6_control_decoupled_0p2_iterated",
+                "decoupled, re-designed at every patch point",
+                false,
+            ),
+            ("v6_control_coupled_0p2", "coupled design", false),
+        ],
+    },
+    FigureSet {
+        file: "v6_station_keeping",
+        title: "Spinning sail, receding-horizon station keeping",
+        runs: &[("v6_station_keeping_2rev", "station keeping", false)],
     },
 ];
 

@@ -178,8 +178,14 @@ impl Default for FiniteDifferenceSteps {
 
 /// The coupled model as the segment dynamics of the turn-and-hold shooting: from G*'s state at
 /// a patch time, turn to U, run the coupled system to the next patch time, return G*'s state.
-pub struct CoupledSegments<'a, M, const NQ: usize, const NU: usize, const NB: usize, const NX: usize>
-{
+pub struct CoupledSegments<
+    'a,
+    M,
+    const NQ: usize,
+    const NU: usize,
+    const NB: usize,
+    const NX: usize,
+> {
     /// The coupled system (model, loads, reference source).
     pub system: &'a CoupledSystem<M, NQ, NU, NB>,
     /// The reference orbit, for O's state at a segment's start.
@@ -215,7 +221,16 @@ where
         let d = Vector3::new(off[0], off[1], off[2]) * L_STAR_M;
         let rate = Vector3::new(off[3], off[4], off[5]) * velocity_unit;
         let (q, u) = self.joints;
-        let (q2, u2) = turned_state(self.system, &self.hold, tau0 * t_star_s(), d, rate, q, u, u_l);
+        let (q2, u2) = turned_state(
+            self.system,
+            &self.hold,
+            tau0 * t_star_s(),
+            d,
+            rate,
+            q,
+            u,
+            u_l,
+        );
         Ok(self.system.join(&reference, &q2, &u2)?)
     }
 }

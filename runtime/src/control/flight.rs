@@ -9,7 +9,9 @@
 use nalgebra::{SVector, Vector3};
 
 use super::coupled::{gstar_state, turn, CoupledSegments};
-use super::shooting::{BoxHalfWidths, ControlError, Design, Guess, Problem, SolverOptions};
+use super::shooting::{
+    BoxHalfWidths, ControlError, Design, Guess, Infeasibility, Problem, SolverOptions,
+};
 use crate::constants::{t_star_s, velocity_unit_m_s, L_STAR_KM};
 use crate::coupled::{run, CoupledSystem, RunOptions, RunResult, Sample, StopReason};
 use crate::cr3bp::{ReferenceTrajectory, State};
@@ -375,7 +377,7 @@ fn infeasible(
         .filter(|(_, f)| *f != 0)
         .map(|(n, _)| *n)
         .collect();
-    Ok(ControlError::Infeasible {
+    Ok(ControlError::Infeasible(Box::new(Infeasibility {
         stop: d.stop,
         iterations: d.iterations,
         residual: d.residual,
@@ -392,7 +394,7 @@ fn infeasible(
         offset_m_s: off.fixed_rows::<3>(3).norm() * velocity_unit_m_s(),
         recoverable_km: recoverable.map_or(0.0, |r| r.1),
         recoverable_m_s: recoverable.map_or(0.0, |r| r.2),
-    })
+    })))
 }
 
 /// Flies the run of `opts` (from `y0` at `opts.t0`) with the paper's turn-and-hold
@@ -508,7 +510,11 @@ where
         }
     }
     if pieces.finished() {
-        let (km, m_s, inside) = miss(&flyer.gstar(plan.t_end_s, &y)?, &target.1, &plan.half_widths);
+        let (km, m_s, inside) = miss(
+            &flyer.gstar(plan.t_end_s, &y)?,
+            &target.1,
+            &plan.half_widths,
+        );
         let samples_max = max_delta_in(
             &pieces.samples,
             &segments.system.root.position,
@@ -578,7 +584,8 @@ where
     M: KaneModel<NQ, NU, NB> + Sync,
 {
     let ok = |x: f64| x.is_finite() && x > 0.0;
-    if !(ok(plan.spacing_s) && ok(plan.horizon_s)) || plan.horizon_s < 2.0 * plan.spacing_s * (1.0 - 1e-9)
+    if !(ok(plan.spacing_s) && ok(plan.horizon_s))
+        || plan.horizon_s < 2.0 * plan.spacing_s * (1.0 - 1e-9)
     {
         return Err(ControlError::Horizon {
             horizon_s: plan.horizon_s,
@@ -641,7 +648,11 @@ where
         t = t_next;
     }
     if pieces.finished() {
-        let (km, m_s, inside) = miss(&flyer.gstar(opts.t_end, &y)?, &out.target.1, &plan.half_widths);
+        let (km, m_s, inside) = miss(
+            &flyer.gstar(opts.t_end, &y)?,
+            &out.target.1,
+            &plan.half_widths,
+        );
         out.coupled = Some(CoupledOutcome {
             final_position_error_km: km,
             final_velocity_error_m_s: m_s,

@@ -29,8 +29,8 @@ pub use flight::{
 };
 pub use segments::SegmentModel;
 pub use shooting::{
-    design_on_reference, BoxHalfWidths, ControlError, Design, Guess, Problem, SolverOptions,
-    MAX_PATCH_POINTS,
+    design_on_reference, BoxHalfWidths, ControlError, Design, Guess, Infeasibility, Problem,
+    SolverOptions, MAX_PATCH_POINTS,
 };
 pub use turn_and_hold::{normal_in_sunlight_frame, sunlight_frame, Arc, TurnAndHold, Variational};
 

@@ -148,33 +148,8 @@ pub enum ControlError {
     #[error("coupled segment: {0}")]
     Coupled(#[from] crate::coupled::CoupledError),
     /// The first design of a window has no solution.
-    #[error("no turn-and-hold solution over the window ({stop} after {iterations} iterations, residual {residual:.2e}, largest: {worst}); best re-flown miss {miss_km:.1} km, {miss_m_s:.3} m/s; box faces at their limits: {box_faces}; segments edge-on to the Sun: {edge_on:?}. The start is {offset_km:.1} km, {offset_m_s:.3} m/s off the reference; along the same offset the window recovers at most {recoverable_km:.1} km, {recoverable_m_s:.3} m/s")]
-    Infeasible {
-        /// Why the iteration stopped.
-        stop: &'static str,
-        /// Newton iterations taken.
-        iterations: usize,
-        /// |F| reached (nondimensional).
-        residual: f64,
-        /// The constraint group with the largest residual.
-        worst: String,
-        /// Best re-flown final position error (km).
-        miss_km: f64,
-        /// Best re-flown final velocity error (m/s).
-        miss_m_s: f64,
-        /// Box components at or beyond a face, e.g. "x, z'".
-        box_faces: String,
-        /// Segments whose normal is within 3 deg of edge-on.
-        edge_on: Vec<usize>,
-        /// The start's offset from the reference (km).
-        offset_km: f64,
-        /// The start's velocity offset from the reference (m/s).
-        offset_m_s: f64,
-        /// The largest recoverable offset along the same direction (km); 0 if none.
-        recoverable_km: f64,
-        /// Its velocity part (m/s).
-        recoverable_m_s: f64,
-    },
+    #[error("{0}")]
+    Infeasible(Box<Infeasibility>),
     /// Zero designs asked for.
     #[error("iterations must be at least 1 (the first design)")]
     Iterations,
@@ -199,6 +174,56 @@ pub enum ControlError {
     /// A coupled-model segment ended before its end time (collision, step budget, ...).
     #[error("{0}")]
     Segment(String),
+}
+
+/// Why a window has no turn-and-hold solution: the best iterate's miss and limits, and how much
+/// of the drift the window can recover.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Infeasibility {
+    /// Why the iteration stopped.
+    pub stop: &'static str,
+    /// Newton iterations taken.
+    pub iterations: usize,
+    /// |F| reached (nondimensional).
+    pub residual: f64,
+    /// The constraint group with the largest residual.
+    pub worst: String,
+    /// Best re-flown final position error (km).
+    pub miss_km: f64,
+    /// Best re-flown final velocity error (m/s).
+    pub miss_m_s: f64,
+    /// Box components at or beyond a face, e.g. "x, z'".
+    pub box_faces: String,
+    /// Segments whose normal is within 3 deg of edge-on.
+    pub edge_on: Vec<usize>,
+    /// The start's offset from the reference (km).
+    pub offset_km: f64,
+    /// The start's velocity offset from the reference (m/s).
+    pub offset_m_s: f64,
+    /// The largest recoverable offset along the same direction (km); 0 if none.
+    pub recoverable_km: f64,
+    /// Its velocity part (m/s).
+    pub recoverable_m_s: f64,
+}
+
+impl std::fmt::Display for Infeasibility {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let Infeasibility {
+            stop,
+            iterations,
+            residual,
+            worst,
+            miss_km,
+            miss_m_s,
+            box_faces,
+            edge_on,
+            offset_km,
+            offset_m_s,
+            recoverable_km,
+            recoverable_m_s,
+        } = self;
+        write!(f, "no turn-and-hold solution over the window ({stop} after {iterations} iterations, residual {residual:.2e}, largest: {worst}); best re-flown miss {miss_km:.1} km, {miss_m_s:.3} m/s; box faces at their limits: {box_faces}; segments edge-on to the Sun: {edge_on:?}. The start is {offset_km:.1} km, {offset_m_s:.3} m/s off the reference; along the same offset the window recovers at most {recoverable_km:.1} km, {recoverable_m_s:.3} m/s")
+    }
 }
 
 /// Settings of the Newton iteration.
@@ -440,7 +465,6 @@ impl<D> Problem<D> {
     fn design_widths(&self, opts: &SolverOptions) -> Vector6<f64> {
         self.half_widths.nondimensional() * (1.0 - opts.design_margin)
     }
-
 }
 
 impl<D: SegmentModel> Problem<D> {
