@@ -135,6 +135,8 @@ pub struct ControlPaths {
     pub initial_arcs: Vec<[f64; 3]>,
     /// The first design's normals re-flown from the start by the point-mass model.
     pub designed: Vec<[f64; 3]>,
+    /// The model the corrections were designed with.
+    pub design_model: Option<DesignModel>,
     /// Window of the controlled span (s), for picking the coupled path from the trajectory.
     pub span_s: (f64, f64),
 }
@@ -384,6 +386,7 @@ where
                 initial_arcs: Vec::new(),
                 designed: Vec::new(),
                 span_s: (run.start.0, opts.t_end),
+                design_model: Some(model),
             };
             Ok((
                 run.run.clone(),
@@ -520,6 +523,7 @@ fn turn_and_hold_paths<const NQ: usize, const NU: usize>(
         start: km(&run.start.1),
         target: km(&run.target.1),
         span_s: (plan.t_start_s, plan.t_end_s),
+        design_model: Some(plan.design_model),
         ..ControlPaths::default()
     };
     let Some(first) = run.replans.first() else {

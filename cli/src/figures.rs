@@ -10,6 +10,7 @@ use crate::plot::{
     plot_orbit_projections, plot_projections, plot_series, plot_stacked, Mark, Series, Track,
 };
 use crate::simulation::Report;
+use kane_runtime::control::DesignModel;
 
 /// The quantities of one run that the figures draw.
 pub struct Curves {
@@ -171,7 +172,10 @@ pub fn control_figure(
     }
     if !paths.designed.is_empty() {
         tracks.push(Track {
-            label: "designed path (point mass)",
+            label: match paths.design_model {
+                Some(DesignModel::Coupled) => "coupled design's normals, point mass",
+                _ => "designed path (point mass)",
+            },
             color: RGBColor(255, 127, 14),
             points: &paths.designed,
             mark: Mark::Line,

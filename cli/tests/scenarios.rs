@@ -50,8 +50,11 @@ fn every_scenario_file_round_trips_and_runs_briefly() {
             s,
             "{name} round-trips"
         );
-        // A few hundredths of a revolution (the 10 rad/s rotor: a few thousandths).
+        // A few hundredths of a revolution (the 10 rad/s rotor: a few thousandths); the
+        // control windows lie later (tests/control.rs flies them).
         let fast = name.contains("spin10") || name.contains("10rad");
+        let mut s = s;
+        s.control = None;
         let r = run(&short(s, if fast { 0.002 } else { 0.02 }));
         let sm = &r.summary;
         assert_eq!(sm.stop, "finished", "{name}");
