@@ -221,16 +221,25 @@ impl<const N: usize> Default for Dop853<N> {
 }
 
 impl<const N: usize> Dop853<N> {
-    /// y + h sum_{j < s} a_sj k_j.
+    /// y + h sum_{j < s} a_sj k_j (the sum in stage order, then scaled by h and added to y,
+    /// as `dop853.f` forms it), as plain loops over the components that the compiler
+    /// vectorises.
     #[inline]
     fn stage_state(&self, s: usize, y: &SVector<f64, N>, h: f64) -> SVector<f64, N> {
-        let mut acc = SVector::<f64, N>::zeros();
+        let mut acc = [0.0; N];
         for (j, &a) in A[s][..s].iter().enumerate() {
             if a != 0.0 {
-                acc.axpy(a, &self.k[j], 1.0);
+                let k = self.k[j].as_slice();
+                for i in 0..N {
+                    acc[i] += a * k[i];
+                }
             }
         }
-        y + acc * h
+        let mut out = *y;
+        for i in 0..N {
+            out[i] += acc[i] * h;
+        }
+        out
     }
 }
 
@@ -284,16 +293,30 @@ impl<const N: usize> Method<N> for Dop853<N> {
         let f_new = rhs.eval(t + h, &y_new)?;
         self.k[STAGES] = f_new;
 
+        // The two error estimates, component-wise: e3 = (y_new - y)/h - sum BHH_j k_j and
+        // e5 = sum ER_j k_j, each summed in coefficient order.
+        let mut e3 = [0.0; N];
+        let mut e5 = [0.0; N];
+        for i in 0..N {
+            e3[i] = (y_new[i] - y[i]) / h;
+        }
+        for &(j, b) in &BHH {
+            let k = self.k[j].as_slice();
+            for i in 0..N {
+                e3[i] -= b * k[i];
+            }
+        }
+        for &(j, e) in &ER {
+            let k = self.k[j].as_slice();
+            for i in 0..N {
+                e5[i] += e * k[i];
+            }
+        }
         let (mut err5, mut err3) = (0.0, 0.0);
         for i in 0..N {
             let sk = tol.weight(i, y[i], y_new[i]);
-            let mut e3 = (y_new[i] - y[i]) / h;
-            for &(j, b) in &BHH {
-                e3 -= b * self.k[j][i];
-            }
-            let e5: f64 = ER.iter().map(|&(j, e)| e * self.k[j][i]).sum();
-            err3 += (e3 / sk).powi(2);
-            err5 += (e5 / sk).powi(2);
+            err3 += (e3[i] / sk).powi(2);
+            err5 += (e5[i] / sk).powi(2);
         }
         let mut deno = err5 + 0.01 * err3;
         if deno <= 0.0 {
