@@ -182,6 +182,63 @@ where
         self.segments.system
     }
 
+    /// Fly uncorrected from `y0` at the run's start to `t_start` (s); returns the state there
+    /// and the controlled run so far, its target the reference state at `t_target` (s).
+    fn begin(
+        &mut self,
+        pieces: &mut Pieces<NQ, NU>,
+        y0: SVector<f64, NX>,
+        t_start: f64,
+        t_target: f64,
+    ) -> Result<(SVector<f64, NX>, ControlledRun<NQ, NU>), ControlError> {
+        let y = self.fly(pieces, y0, self.opts.t0, t_start)?;
+        let here = pieces.last.expect("a piece was flown");
+        let start = self.gstar(here.t, &y)?;
+        let target = (t_target, self.reference.state(t_target / t_star_s())?);
+        let run = ControlledRun {
+            run: RunResult {
+                samples: Vec::new(),
+                last: here,
+                stop: StopReason::Finished,
+                stats: Stats::default(),
+                rectifications: Vec::new(),
+            },
+            start: (here.t, start),
+            target,
+            segments: Vec::new(),
+            replans: Vec::new(),
+            coupled: None,
+        };
+        Ok((y, run))
+    }
+
+    /// Where G* (state `y` at the target time) ends against the target, and the largest
+    /// |delta| of the samples since the control's start and of `max_delta_km` (km).
+    fn outcome(
+        &self,
+        pieces: &Pieces<NQ, NU>,
+        out: &ControlledRun<NQ, NU>,
+        y: &SVector<f64, NX>,
+        half_widths: &BoxHalfWidths,
+        max_delta_km: f64,
+    ) -> Result<CoupledOutcome, ControlError> {
+        let (t_target, target) = out.target;
+        let (km, m_s, inside) = miss(&self.gstar(t_target, y)?, &target, half_widths);
+        let position = self.system().root.position;
+        let samples_max = pieces
+            .samples
+            .iter()
+            .filter(|s| s.t >= out.start.0 && s.t <= t_target)
+            .map(|s| Vector3::from_fn(|i, _| s.q[position[i]]).norm() / 1e3)
+            .fold(0.0, f64::max);
+        Ok(CoupledOutcome {
+            final_position_error_km: km,
+            final_velocity_error_m_s: m_s,
+            inside_box: inside,
+            max_delta_km: max_delta_km.max(samples_max),
+        })
+    }
+
     /// Fly from `y` at `t_a` to `t_b` (s), recording the output times in (t_a, t_b] (and t_a
     /// itself for the first piece). Returns the state at the end of the piece.
     fn fly(
@@ -429,24 +486,8 @@ where
     };
     let ts = t_star_s();
     let mut pieces = Pieces::new();
-    let mut y = flyer.fly(&mut pieces, y0, opts.t0, plan.t_start_s)?;
-    let fallback = pieces.last.expect("a piece was flown");
-    let start = flyer.gstar(fallback.t, &y)?;
-    let target = (plan.t_end_s, reference.state(plan.t_end_s / ts)?);
-    let mut out = ControlledRun {
-        run: RunResult {
-            samples: Vec::new(),
-            last: fallback,
-            stop: StopReason::Finished,
-            stats: Stats::default(),
-            rectifications: Vec::new(),
-        },
-        start: (fallback.t, start),
-        target,
-        segments: Vec::new(),
-        replans: Vec::new(),
-        coupled: None,
-    };
+    let (mut y, mut out) = flyer.begin(&mut pieces, y0, plan.t_start_s, plan.t_end_s)?;
+    let (fallback, start) = (out.run.last, out.start.1);
     if !pieces.finished() {
         out.run = pieces.into_run(fallback);
         return Ok(out);
@@ -510,41 +551,11 @@ where
         }
     }
     if pieces.finished() {
-        let (km, m_s, inside) = miss(
-            &flyer.gstar(plan.t_end_s, &y)?,
-            &target.1,
-            &plan.half_widths,
-        );
-        let samples_max = max_delta_in(
-            &pieces.samples,
-            &segments.system.root.position,
-            plan.t_start_s,
-            plan.t_end_s,
-        );
-        out.coupled = Some(CoupledOutcome {
-            final_position_error_km: km,
-            final_velocity_error_m_s: m_s,
-            inside_box: inside,
-            max_delta_km: max_delta.max(samples_max),
-        });
+        out.coupled = Some(flyer.outcome(&pieces, &out, &y, &plan.half_widths, max_delta)?);
         flyer.fly(&mut pieces, y, plan.t_end_s, opts.t_end)?;
     }
     out.run = pieces.into_run(fallback);
     Ok(out)
-}
-
-/// Largest |delta| (km) of the samples from `t_a` to `t_b` (s).
-fn max_delta_in<const NQ: usize, const NU: usize>(
-    samples: &[Sample<NQ, NU>],
-    position: &[usize; 3],
-    t_a: f64,
-    t_b: f64,
-) -> f64 {
-    samples
-        .iter()
-        .filter(|s| s.t >= t_a && s.t <= t_b)
-        .map(|s| Vector3::from_fn(|i, _| s.q[position[i]]).norm() / 1e3)
-        .fold(0.0, f64::max)
 }
 
 /// The window must lie in the run and not be empty.
@@ -600,26 +611,10 @@ where
         opts,
         progress,
     };
-    let ts = t_star_s();
     let per_horizon = (plan.horizon_s / plan.spacing_s).round() as usize;
     let mut pieces = Pieces::new();
-    let mut y = flyer.fly(&mut pieces, y0, opts.t0, plan.t_start_s)?;
-    let fallback = pieces.last.expect("a piece was flown");
-    let start = flyer.gstar(fallback.t, &y)?;
-    let mut out = ControlledRun {
-        run: RunResult {
-            samples: Vec::new(),
-            last: fallback,
-            stop: StopReason::Finished,
-            stats: Stats::default(),
-            rectifications: Vec::new(),
-        },
-        start: (fallback.t, start),
-        target: (opts.t_end, reference.state(opts.t_end / ts)?),
-        segments: Vec::new(),
-        replans: Vec::new(),
-        coupled: None,
-    };
+    let (mut y, mut out) = flyer.begin(&mut pieces, y0, plan.t_start_s, opts.t_end)?;
+    let fallback = out.run.last;
     let mut t = plan.t_start_s;
     let mut max_delta: f64 = flyer.delta_km(t, &y)?;
     while pieces.finished() && t < opts.t_end * (1.0 - 1e-12) {
@@ -648,22 +643,7 @@ where
         t = t_next;
     }
     if pieces.finished() {
-        let (km, m_s, inside) = miss(
-            &flyer.gstar(opts.t_end, &y)?,
-            &out.target.1,
-            &plan.half_widths,
-        );
-        out.coupled = Some(CoupledOutcome {
-            final_position_error_km: km,
-            final_velocity_error_m_s: m_s,
-            inside_box: inside,
-            max_delta_km: max_delta.max(max_delta_in(
-                &pieces.samples,
-                &segments.system.root.position,
-                plan.t_start_s,
-                opts.t_end,
-            )),
-        });
+        out.coupled = Some(flyer.outcome(&pieces, &out, &y, &plan.half_widths, max_delta)?);
     }
     out.run = pieces.into_run(fallback);
     Ok(out)
