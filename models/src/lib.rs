@@ -5,13 +5,17 @@
 //!   Sections II-IV and V.II).
 //! - [`LockedTwoBody`]: the same pair welded together, 6 degrees of freedom
 //!   (`locked_two_body`, the two-panel sail of Section VI.II).
+//! - [`ReactionWheels`]: a bus with three reaction wheels on revolute joints, 9 degrees of
+//!   freedom (`reaction_wheels`, for attitude control by wheels).
 //!
-//! The `kane` program (crate `kane-cli`) registers all three under those names.
+//! The `kane` program (crate `kane-cli`) registers all four under those names.
 
 #![warn(missing_docs)]
 
+pub mod reaction_wheels;
 pub mod rigid_body;
 pub mod two_body;
 
+pub use reaction_wheels::ReactionWheels;
 pub use rigid_body::RigidBody;
 pub use two_body::{LockedTwoBody, TwoBody};

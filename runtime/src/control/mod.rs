@@ -8,6 +8,8 @@
 //!   (state-transition matrix and sensitivity to the normal);
 //! - [`shooting`]: the multiple-shooting problem (eqs. 37-39), minimum-norm Newton, and the
 //!   independent re-flight of the designed normals, over any [`segments::SegmentModel`];
+//! - [`pd`]: PD attitude control of the floating root, as a torque or by reaction wheels (user
+//!   load sources of [`crate::loads::user`]);
 //! - [`coupled`]: the turn of the coupled model's spacecraft at a patch time (paper VI.IV),
 //!   and the coupled model as a segment model, so the same shooting designs corrections in it.
 //!
@@ -18,6 +20,7 @@
 
 pub mod coupled;
 pub mod flight;
+pub mod pd;
 pub mod segments;
 pub mod shooting;
 pub mod turn_and_hold;

@@ -1,12 +1,17 @@
 //! The coupled right-hand side: a generated model, its loads, and the reference it flies about.
 
+use std::sync::Arc;
+
 use nalgebra::{SMatrix, SVector, Vector3};
 
 use crate::constants::{omega_rad_s, t_star_s};
 use crate::cr3bp::{Dynamics, Forcing, ReferenceTrajectory, State};
 use crate::loads::jacobian::{body_loads_with_jacobian, chain, BodyLoadJacobian};
+use crate::loads::user::{LoadContext, LoadSource};
 use crate::loads::{body_loads, Environment, SailEnvironment};
-use crate::model::{FloatingRoot, Jacobian, KaneModel, MassProperties};
+use crate::model::{
+    BodyKinematics, FloatingRoot, Jacobian, KaneModel, Loads, LoadsJacobian, MassProperties,
+};
 
 /// Largest accepted relative difference between the model's frame rate and Omega: a literal
 /// rate written to 15 digits passes, a different frame does not.
@@ -92,7 +97,14 @@ pub struct CoupledSystem<M, const NQ: usize, const NU: usize, const NB: usize> {
     pub reference: ReferenceSource,
     /// Where the floating root's coordinates and speeds sit in q and u.
     pub root: FloatingRoot,
+    /// Loads of the user's own (controllers, motors, thrusters), added to the environment's.
+    pub user_loads: Vec<Arc<dyn LoadSource>>,
 }
+
+/// Central-difference step of the user loads' Jacobian, relative to max(|x|, 1) of each
+/// coordinate and speed: the loads' truncation error h^2 ~ 1e-12 against rounding eps / h ~
+/// 1e-10 of their size.
+const USER_LOAD_STEP: f64 = 1e-6;
 
 impl<M: KaneModel<NQ, NU, NB>, const NQ: usize, const NU: usize, const NB: usize>
     CoupledSystem<M, NQ, NU, NB>
@@ -135,7 +147,98 @@ impl<M: KaneModel<NQ, NU, NB>, const NQ: usize, const NU: usize, const NB: usize
             environment,
             reference,
             root,
+            user_loads: Vec::new(),
         })
+    }
+
+    /// The same system with `sources` acting besides the environment's loads.
+    pub fn with_user_loads(mut self, sources: Vec<Arc<dyn LoadSource>>) -> Self {
+        self.user_loads = sources;
+        self
+    }
+
+    /// The environment's loads and the user's at a state, on the kinematics `k` of (q, u).
+    fn loads_at(
+        &self,
+        t: f64,
+        reference: &State,
+        q: &SVector<f64, NQ>,
+        u: &SVector<f64, NU>,
+        k: &[BodyKinematics; NB],
+    ) -> Loads<NB> {
+        let r: [f64; 6] = (*reference).into();
+        let mut loads = body_loads(t, &r, k, &self.mass, &self.environment);
+        self.add_user_loads(t, reference, q, u, k, &mut loads);
+        loads
+    }
+
+    /// Adds the user's loads at a state to `loads`.
+    fn add_user_loads(
+        &self,
+        t: f64,
+        reference: &State,
+        q: &SVector<f64, NQ>,
+        u: &SVector<f64, NU>,
+        k: &[BodyKinematics; NB],
+        loads: &mut Loads<NB>,
+    ) {
+        if self.user_loads.is_empty() {
+            return;
+        }
+        let ctx = LoadContext {
+            t,
+            reference,
+            q: q.as_slice(),
+            u: u.as_slice(),
+            kinematics: k,
+            mass: &self.mass,
+        };
+        for source in &self.user_loads {
+            source.add(&ctx, &mut loads.force, &mut loads.torque);
+        }
+    }
+
+    /// The user loads' Jacobian with respect to q and u by central differences (through the
+    /// model's kinematics), body-frame components.
+    fn user_loads_jacobian(
+        &self,
+        t: f64,
+        reference: &State,
+        q: &SVector<f64, NQ>,
+        u: &SVector<f64, NU>,
+    ) -> LoadsJacobian<NQ, NU, NB> {
+        let mut jac = LoadsJacobian::<NQ, NU, NB>::zero();
+        let user = |q: &SVector<f64, NQ>, u: &SVector<f64, NU>| {
+            let mut l = Loads::zero();
+            self.add_user_loads(t, reference, q, u, &self.model.kinematics(q, u), &mut l);
+            l
+        };
+        for j in 0..NQ + NU {
+            let x = if j < NQ { q[j] } else { u[j - NQ] };
+            let h = USER_LOAD_STEP * x.abs().max(1.0);
+            let shifted = |sign: f64| {
+                let (mut q2, mut u2) = (*q, *u);
+                if j < NQ {
+                    q2[j] += sign * h;
+                } else {
+                    u2[j - NQ] += sign * h;
+                }
+                user(&q2, &u2)
+            };
+            let (plus, minus) = (shifted(1.0), shifted(-1.0));
+            for b in 0..NB {
+                let df = (plus.force[b] - minus.force[b]) / (2.0 * h);
+                let dt = (plus.torque[b] - minus.torque[b]) / (2.0 * h);
+                if j < NQ {
+                    jac.force_q[b].set_column(j, &df);
+                    jac.torque_q[b].set_column(j, &dt);
+                } else {
+                    jac.force_u[b].set_column(j - NQ, &df);
+                    jac.torque_u[b].set_column(j - NQ, &dt);
+                }
+            }
+        }
+        jac
     }
 
     /// Number of reference slots in a state of `NX` components (6 or 0).
@@ -213,10 +316,9 @@ impl<M: KaneModel<NQ, NU, NB>, const NQ: usize, const NU: usize, const NB: usize
         };
         let q = y.fixed_rows::<NQ>(r).into_owned();
         let u = y.fixed_rows::<NU>(r + NQ).into_owned();
-        let reference: [f64; 6] = reference.into();
-        let (qd, ud) = self.model.derivatives(&q, &u, |k| {
-            body_loads(t, &reference, k, &self.mass, &self.environment)
-        });
+        let (qd, ud) = self
+            .model
+            .derivatives(&q, &u, |k| self.loads_at(t, &reference, &q, &u, k));
         out.fixed_rows_mut::<NQ>(r).copy_from(&qd);
         out.fixed_rows_mut::<NU>(r + NQ).copy_from(&ud);
         out
@@ -227,7 +329,9 @@ impl<M: KaneModel<NQ, NU, NB>, const NQ: usize, const NU: usize, const NB: usize
     /// `udot_q` and `udot_u` are total derivatives with the reference state held fixed (the
     /// full d(q', u')/d(q, u) is `[[qdot_q, qdot_u], [udot_q, udot_u]]`), and the last value
     /// is du'/d(reference state) (SI per nondimensional unit; q' does not depend on it).
-    /// Allocation-free; the values are those of [`Self::rhs`].
+    /// Allocation-free; the values are those of [`Self::rhs`]. The user loads' share of the
+    /// Jacobian is taken by central differences (2 (NQ + NU) evaluations of those loads); their
+    /// dependence on the reference state is not included.
     pub fn derivatives_with_jacobian(
         &self,
         t: f64,
@@ -240,13 +344,25 @@ impl<M: KaneModel<NQ, NU, NB>, const NQ: usize, const NU: usize, const NB: usize
         Jacobian<NQ, NU, NB>,
         SMatrix<f64, NU, 6>,
     ) {
+        let state = *reference;
         let reference: [f64; 6] = (*reference).into();
         let mut per_body = [BodyLoadJacobian::zero(); NB];
         let (qd, ud, jac) = self.model.derivatives_with_jacobian(q, u, |k, kj| {
-            let (loads, body) =
+            let (mut loads, body) =
                 body_loads_with_jacobian(t, &reference, k, &self.mass, &self.environment);
             per_body = body;
-            (loads, Some(chain(&body, kj)))
+            let mut dl = chain(&body, kj);
+            if !self.user_loads.is_empty() {
+                self.add_user_loads(t, &state, q, u, k, &mut loads);
+                let du = self.user_loads_jacobian(t, &state, q, u);
+                for b in 0..NB {
+                    dl.force_q[b] += du.force_q[b];
+                    dl.force_u[b] += du.force_u[b];
+                    dl.torque_q[b] += du.torque_q[b];
+                    dl.torque_u[b] += du.torque_u[b];
+                }
+            }
+            (loads, Some(dl))
         });
         let mut udot_reference = SMatrix::<f64, NU, 6>::zeros();
         for (b, body) in per_body.iter().enumerate() {

@@ -5,6 +5,7 @@ pub mod gravity;
 pub mod gravity_gradient;
 pub mod jacobian;
 pub mod sail;
+pub mod user;
 
 use nalgebra::Vector3;
 

@@ -1,0 +1,318 @@
+//! User load sources against physics: a PD attitude controller against the damped oscillator
+//! it must be for small errors, and reaction wheels exchanging momentum with the bus while the
+//! total angular momentum stays what it was.
+
+use std::sync::Arc;
+
+use kane_models::{ReactionWheels, RigidBody};
+use kane_runtime::attitude::{dcm_from_euler_parameters, euler_parameters_from_dcm, r1, r3};
+use kane_runtime::constants::omega_rad_s;
+use kane_runtime::control::pd::{PdAttitude, PdLaw, WheelPd};
+use kane_runtime::coupled::{
+    run, CoupledSystem, CoupledTolerances, InitialConditions, ReferenceSource, RunOptions,
+};
+use kane_runtime::cr3bp::{halo_orbit, Branch, Cr3bp, LibrationPoint};
+use kane_runtime::integrate::{integrate, Dop853, Options};
+use kane_runtime::loads::user::{LoadContext, LoadSource, ModelInfo};
+use kane_runtime::loads::Environment;
+use kane_runtime::model::Loads;
+use kane_runtime::nalgebra::{SVector, Vector3};
+use kane_runtime::KaneModel;
+
+const IDENTITY: [f64; 4] = [0.0, 0.0, 0.0, 1.0];
+
+fn rigid_body() -> RigidBody {
+    RigidBody {
+        omega: omega_rad_s(),
+        m: 100.0,
+        i1: 7.083,
+        i2: 11.333,
+        i3: 12.417,
+    }
+}
+
+/// The V.I rigid body about the L1 halo of Az = 5000 km with `controller`, from `orientation`
+/// at rest in `a`, sampled every 10 s for `seconds`: (t, q, u) samples.
+fn fly_controlled(
+    orientation: [f64; 4],
+    controller: Arc<dyn LoadSource>,
+    seconds: f64,
+) -> Vec<(f64, SVector<f64, 7>, SVector<f64, 6>)> {
+    let orbit = halo_orbit(
+        &Cr3bp::default(),
+        LibrationPoint::L1,
+        Branch::Northern,
+        5000.0,
+    )
+    .unwrap();
+    let system = CoupledSystem::new(
+        rigid_body(),
+        Environment::default(),
+        ReferenceSource::Integrated(orbit.dynamics),
+    )
+    .unwrap()
+    .with_user_loads(vec![controller]);
+    let root = RigidBody::FLOATING_ROOT.unwrap();
+    let (q, u) = InitialConditions {
+        orientation,
+        ..InitialConditions::default()
+    }
+    .state(&system.model, &root, SVector::zeros(), SVector::zeros());
+    let y0 = system.join::<19>(&orbit.state0, &q, &u).unwrap();
+    let opts = RunOptions {
+        t0: 0.0,
+        t_end: seconds,
+        tolerances: CoupledTolerances {
+            rtol: 1e-12,
+            ..CoupledTolerances::default()
+        }
+        .per_component::<7, 6, 19>(&root),
+        output_times: (0..=(seconds / 10.0) as usize)
+            .map(|k| k as f64 * 10.0)
+            .collect(),
+        max_delta_m: None,
+        rectify_above_m: None,
+        max_steps: 1_000_000,
+        interrupt: None,
+    };
+    let r = run(&system, y0, &opts, &mut |_| {}).unwrap();
+    r.samples.iter().map(|s| (s.t, s.q, s.u)).collect()
+}
+
+#[test]
+fn a_pd_controller_is_the_damped_oscillator_for_small_errors() {
+    let info = ModelInfo::of::<RigidBody, 7, 6, 1>();
+    let (i1, zeta, kp): (f64, f64, f64) = (7.083, 0.5, 0.01);
+    let kd = 2.0 * zeta * (kp * i1).sqrt();
+    let law = PdLaw::new(&info, kp, kd, IDENTITY, Vector3::zeros()).unwrap();
+    let pd = Arc::new(PdAttitude::new(&info, law).unwrap());
+    // 1 deg about b1 (a principal axis), at rest in `a`.
+    let theta0 = 1f64.to_radians();
+    let start = euler_parameters_from_dcm(&r1(theta0));
+    let samples = fly_controlled(start, pd, 600.0);
+    let wn = (kp / i1).sqrt();
+    let wd = wn * (1.0 - zeta * zeta).sqrt();
+    let mut worst: f64 = 0.0;
+    for (t, q, _) in &samples {
+        let e = [q[0], q[1], q[2], q[3]];
+        // The angle about b1: 2 e1 = 2 sin(theta/2).
+        let theta = 2.0 * (e[0] / (e[0] * e[0] + e[3] * e[3]).sqrt()).asin();
+        let want = theta0
+            * (-zeta * wn * t).exp()
+            * ((wd * t).cos() + zeta / (1.0 - zeta * zeta).sqrt() * (wd * t).sin());
+        worst = worst.max((theta - want).abs() / theta0);
+        // Nothing couples out of the b1 axis beyond the frame's rate and the gravity gradient.
+        assert!(e[1].abs() < 1e-6 && e[2].abs() < 1e-6, "t = {t}: {e:?}");
+    }
+    eprintln!("PD against the oscillator: worst {worst:e} of theta0");
+    // The law is 2 sin(theta/2) rather than theta (1.3e-5 relative at 1 deg, cubic in the
+    // angle, so about 4e-6 over the decaying response) and the frame turns at Omega =
+    // 2.7e-6 rad/s against wn = 0.038 rad/s; measured 5.0e-6 of theta0, bound 2e-5.
+    assert!(worst < 2e-5, "worst {worst:e}");
+}
+
+#[test]
+fn a_pd_controller_brings_a_large_error_to_the_target() {
+    let info = ModelInfo::of::<RigidBody, 7, 6, 1>();
+    let target = euler_parameters_from_dcm(&r3(0.4));
+    let law = PdLaw::new(&info, 0.05, 0.8, target, Vector3::zeros()).unwrap();
+    let pd = Arc::new(PdAttitude::new(&info, law).unwrap());
+    // 120 deg from the target about a skew axis.
+    let start = euler_parameters_from_dcm(
+        &(r3(0.4) * kane_runtime::attitude::dcm_from_321([2.0, 0.5, -0.3])),
+    );
+    let samples = fly_controlled(start, pd, 2000.0);
+    let (first, last) = (samples.first().unwrap(), samples.last().unwrap());
+    assert!(law.error_deg(first.1.as_slice()) > 100.0);
+    let final_error = law.error_deg(last.1.as_slice());
+    let final_rate = Vector3::new(last.2[0], last.2[1], last.2[2]).norm();
+    eprintln!("after 2000 s: {final_error:e} deg, {final_rate:e} rad/s");
+    assert!(final_error < 1e-3, "{final_error} deg");
+    assert!(final_rate < 1e-5, "{final_rate} rad/s");
+}
+
+fn wheel_spacecraft() -> ReactionWheels {
+    ReactionWheels {
+        omega: 0.0,
+        m_b: 200.0,
+        ib1: 40.0,
+        ib2: 55.0,
+        ib3: 70.0,
+        m_w: 3.0,
+        j_axial: 0.05,
+        j_transverse: 0.03,
+        d: 0.4,
+    }
+}
+
+/// Total angular momentum about G*, `a` components (N m s), with `a` inertial (omega = 0).
+fn angular_momentum(
+    model: &ReactionWheels,
+    q: &SVector<f64, 10>,
+    u: &SVector<f64, 9>,
+) -> Vector3<f64> {
+    let k = model.kinematics(q, u);
+    let m = model.mass_properties();
+    let total: f64 = m.iter().map(|b| b.mass).sum();
+    let rg = k
+        .iter()
+        .zip(&m)
+        .map(|(k, b)| k.position * b.mass)
+        .sum::<Vector3<f64>>()
+        / total;
+    let vg = k
+        .iter()
+        .zip(&m)
+        .map(|(k, b)| k.dcm * k.velocity * b.mass)
+        .sum::<Vector3<f64>>()
+        / total;
+    k.iter()
+        .zip(&m)
+        .map(|(k, b)| {
+            k.dcm * (b.inertia * k.angular_velocity)
+                + (k.position - rg).cross(&(k.dcm * k.velocity - vg)) * b.mass
+        })
+        .sum()
+}
+
+#[test]
+fn reaction_wheels_turn_the_bus_and_keep_the_total_angular_momentum() {
+    let model = wheel_spacecraft();
+    let info = ModelInfo::of::<ReactionWheels, 10, 9, 4>();
+    let law = PdLaw::new(&info, 0.2, 3.0, IDENTITY, Vector3::zeros()).unwrap();
+    let wheels = WheelPd::new(&info, law).unwrap();
+    let mass = model.mass_properties();
+    let root = ReactionWheels::FLOATING_ROOT.unwrap();
+    // The bus 20 deg off its target, tumbling slowly; wheels at rest relative to it.
+    let (q0, u0) = InitialConditions {
+        orientation: euler_parameters_from_dcm(&kane_runtime::attitude::dcm_from_321([
+            0.2, -0.25, 0.1,
+        ])),
+        angular_velocity: Vector3::new(0.002, -0.001, 0.003),
+        ..InitialConditions::default()
+    }
+    .state(&model, &root, SVector::zeros(), SVector::zeros());
+    let reference = kane_runtime::cr3bp::State::zeros();
+    let rhs = |_t: f64, y: &SVector<f64, 19>| {
+        let q: SVector<f64, 10> = y.fixed_rows::<10>(0).into_owned();
+        let u: SVector<f64, 9> = y.fixed_rows::<9>(10).into_owned();
+        let (qd, ud) = model.derivatives(&q, &u, |k| {
+            let mut l = Loads::zero();
+            let ctx = LoadContext {
+                t: 0.0,
+                reference: &reference,
+                q: q.as_slice(),
+                u: u.as_slice(),
+                kinematics: k,
+                mass: &mass,
+            };
+            wheels.add(&ctx, &mut l.force, &mut l.torque);
+            l
+        });
+        let mut out = SVector::<f64, 19>::zeros();
+        out.fixed_rows_mut::<10>(0).copy_from(&qd);
+        out.fixed_rows_mut::<9>(10).copy_from(&ud);
+        out
+    };
+    let mut y = SVector::<f64, 19>::zeros();
+    y.fixed_rows_mut::<10>(0).copy_from(&q0);
+    y.fixed_rows_mut::<9>(10).copy_from(&u0);
+    let h0 = angular_momentum(&model, &q0, &u0);
+    let opts = Options::new(1e-12, 1e-12);
+    let mut worst: f64 = 0.0;
+    let mut t = 0.0;
+    for _ in 0..60 {
+        y = integrate(Dop853::default(), rhs, t, y, t + 10.0, &opts)
+            .unwrap()
+            .y;
+        t += 10.0;
+        let q: SVector<f64, 10> = y.fixed_rows::<10>(0).into_owned();
+        let u: SVector<f64, 9> = y.fixed_rows::<9>(10).into_owned();
+        worst = worst.max((angular_momentum(&model, &q, &u) - h0).norm() / h0.norm());
+    }
+    let q: SVector<f64, 10> = y.fixed_rows::<10>(0).into_owned();
+    let u: SVector<f64, 9> = y.fixed_rows::<9>(10).into_owned();
+    eprintln!(
+        "wheels: |H - H0| / |H0| <= {worst:e}; bus error after 600 s {} deg",
+        law.error_deg(q.as_slice())
+    );
+    // The motor torques are internal: H changes only by integration error and rounding
+    // (rtol 1e-12; measured 3e-15).
+    assert!(worst < 1e-12, "{worst:e}");
+    // The bus has come to its target and to rest, its momentum now in the wheels.
+    assert!(law.error_deg(q.as_slice()) < 0.01);
+    let bus_rates = Vector3::new(u[0], u[1], u[2]).norm();
+    assert!(bus_rates < 1e-5, "{bus_rates}");
+    let c = dcm_from_euler_parameters(&[q[0], q[1], q[2], q[3]]);
+    let k = model.kinematics(&q, &u);
+    let wheel_h: Vector3<f64> = (1..4)
+        .map(|w| c * (mass[w].inertia * k[w].angular_velocity))
+        .sum();
+    assert!(
+        (wheel_h - h0).norm() < 1e-3 * h0.norm(),
+        "{wheel_h} vs {h0}"
+    );
+}
+
+#[test]
+fn controllers_check_what_they_are_given() {
+    let info = ModelInfo::of::<RigidBody, 7, 6, 1>();
+    assert!(PdLaw::new(&info, -1.0, 1.0, IDENTITY, Vector3::zeros()).is_err());
+    assert!(PdLaw::new(&info, 1.0, f64::NAN, IDENTITY, Vector3::zeros()).is_err());
+    assert!(PdLaw::new(&info, 1.0, 1.0, [0.0, 0.0, 0.0, 2.0], Vector3::zeros()).is_err());
+    let law = PdLaw::new(&info, 1.0, 1.0, IDENTITY, Vector3::zeros()).unwrap();
+    // A rigid body has no wheels.
+    let e = WheelPd::new(&info, law).unwrap_err();
+    assert!(e.contains("no body on a revolute joint"), "{e}");
+}
+
+#[test]
+fn the_coupled_jacobian_includes_the_user_loads() {
+    let info = ModelInfo::of::<RigidBody, 7, 6, 1>();
+    let law = PdLaw::new(&info, 0.3, 1.1, IDENTITY, Vector3::new(0.01, 0.0, -0.02)).unwrap();
+    let orbit = halo_orbit(
+        &Cr3bp::default(),
+        LibrationPoint::L1,
+        Branch::Northern,
+        5000.0,
+    )
+    .unwrap();
+    let system = CoupledSystem::new(
+        rigid_body(),
+        Environment::default(),
+        ReferenceSource::Integrated(orbit.dynamics),
+    )
+    .unwrap()
+    .with_user_loads(vec![Arc::new(PdAttitude::new(&info, law).unwrap())]);
+    let e = euler_parameters_from_dcm(&kane_runtime::attitude::dcm_from_321([0.3, -0.2, 0.5]));
+    let q = SVector::<f64, 7>::from_column_slice(&[e[0], e[1], e[2], e[3], 120.0, -40.0, 7.0]);
+    let u = SVector::<f64, 6>::from_column_slice(&[0.02, -0.01, 0.03, 0.1, -0.2, 0.05]);
+    let (_, _, jac, _) = system.derivatives_with_jacobian(1000.0, &orbit.state0, &q, &u);
+    let udot = |q: &SVector<f64, 7>, u: &SVector<f64, 6>| {
+        let y = system.join::<19>(&orbit.state0, q, u).unwrap();
+        system.rhs(1000.0, &y).fixed_rows::<6>(13).into_owned()
+    };
+    // Central differences of the whole right-hand side (steps 1e-6: truncation 1e-12 against
+    // rounding 1e-10 of entries of order 0.1).
+    let h = 1e-6;
+    let mut worst: f64 = 0.0;
+    for j in 0..13 {
+        let (mut qp, mut up, mut qm, mut um) = (q, u, q, u);
+        if j < 7 {
+            qp[j] += h;
+            qm[j] -= h;
+        } else {
+            up[j - 7] += h;
+            um[j - 7] -= h;
+        }
+        let fd = (udot(&qp, &up) - udot(&qm, &um)) / (2.0 * h);
+        let an = if j < 7 {
+            jac.udot_q.column(j).into_owned()
+        } else {
+            jac.udot_u.column(j - 7).into_owned()
+        };
+        worst = worst.max((fd - an).norm() / an.norm().max(1e-3));
+    }
+    eprintln!("user-load Jacobian against differences: {worst:e}");
+    assert!(worst < 1e-7, "{worst:e}");
+}
