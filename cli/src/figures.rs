@@ -127,13 +127,50 @@ pub fn figures(curves: &[Curves], dashed: &[bool], out: &Path, title: &str) -> R
     .map_err(Error::from)
 }
 
-/// The figures of one `kane run` (with `control.png` for a controlled run).
+/// The figures of one `kane run` (with `control.png` for a controlled run and `loads.png` for
+/// one with user load sources).
 pub fn run_figures(report: &Report, out: &Path, title: &str) -> Result<(), Error> {
-    figures(&[Curves::from_report(report, title)], &[false], out, title)?;
+    let curves = Curves::from_report(report, title);
+    figures(std::slice::from_ref(&curves), &[false], out, title)?;
+    load_figure(report, &curves, &out.join("loads.png"), title)?;
     if let Some(control) = &report.control {
         control_figure(report, &control.paths, &out.join("control.png"), title)?;
     }
     Ok(())
+}
+
+/// The user load sources' outputs over the run, one panel per column (none without sources).
+fn load_figure(report: &Report, curves: &Curves, path: &Path, title: &str) -> Result<(), Error> {
+    let t = &report.trajectory;
+    if t.load_columns.is_empty() {
+        return Ok(());
+    }
+    let columns: Vec<Vec<f64>> = (0..t.load_columns.len())
+        .map(|k| t.series(|r| r.loads[k]))
+        .collect();
+    let panels: Vec<(&str, Vec<Series>)> = t
+        .load_columns
+        .iter()
+        .zip(&columns)
+        .map(|(name, y)| {
+            (
+                name.as_str(),
+                vec![Series {
+                    label: "",
+                    x: &curves.x,
+                    y,
+                    dashed: false,
+                }],
+            )
+        })
+        .collect();
+    plot_stacked(
+        path,
+        &format!("{title}: user load sources"),
+        curves.x_label,
+        &panels,
+    )
+    .map_err(Error::from)
 }
 
 /// Figs. 25-27 in one: the reference (blue), the start (red dot), the target (black dot), the

@@ -17,6 +17,8 @@
 //!   with its trajectory table and summary; [`control`]: its turn-and-hold corrections;
 //!   [`derivative`]: `kane derivative` requests;
 //! - [`sweep`]: many runs of one base scenario, shards and their merge;
+//! - [`user_loads`]: the built-in user load sources (`pd_attitude`, `wheel_pd`) as a scenario
+//!   names them;
 //! - [`validate`]: the checks shared by requests and scenario files;
 //! - [`plot`], [`figures`]: every figure kane draws; [`orbit_report`]: one orbit as JSON or text;
 //! - [`output`]: standard output, output directories and files, written whole or not at all;
@@ -38,8 +40,9 @@ pub mod registry;
 pub mod scenario;
 pub mod simulation;
 pub mod sweep;
+pub mod user_loads;
 pub mod validate;
 
-pub use commands::main;
+pub use commands::{main, main_with_loads};
 pub use error::Error;
-pub use registry::{model, RegisteredModel, Registry};
+pub use registry::{load, model, RegisteredLoad, RegisteredModel, Registry};

@@ -5,7 +5,10 @@
 //! `kane derivative` are instantiated for the model without anyone writing `NQ`, `NU`, `NB`
 //! or `6 + NQ + NU`.
 
-use kane_models::{LockedTwoBody, RigidBody, TwoBody};
+use std::sync::Arc;
+
+use kane_models::{LockedTwoBody, ReactionWheels, RigidBody, TwoBody};
+use kane_runtime::loads::user::{LoadSource, ModelInfo};
 use kane_runtime::{KaneModel, ModelSizes, SizeVisitor};
 
 use crate::derivative::{evaluate, Request, Response};
@@ -23,10 +26,70 @@ pub struct RegisteredModel {
     pub name: &'static str,
     /// The struct's name.
     pub type_name: &'static str,
-    /// Flies a scenario (`kane run`).
-    pub run: fn(&Scenario, Progress) -> Result<Report, Error>,
+    /// Flies a scenario (`kane run`) with the registered user loads.
+    pub run: fn(&Scenario, &[RegisteredLoad], Progress) -> Result<Report, Error>,
     /// Answers a `kane derivative` request.
     pub derivative: fn(&Request) -> Result<Response, Error>,
+}
+
+/// Builds a user load source from the parameters of its `environment.loads` entry (every key
+/// but `kind`) for a model; the message of an error names what is wrong.
+pub type LoadBuilder = fn(
+    &serde_json::Map<String, serde_json::Value>,
+    &ModelInfo,
+) -> Result<Arc<dyn LoadSource>, String>;
+
+/// A user load source under the name scenario files give as `environment.loads[].kind`.
+#[derive(Clone, Copy)]
+pub struct RegisteredLoad {
+    /// The name scenario files use.
+    pub name: &'static str,
+    /// Builds the source for one run.
+    pub build: LoadBuilder,
+}
+
+/// Registers a user load source under `name`.
+///
+/// ```no_run
+/// use std::sync::Arc;
+/// use kane_cli::{load, model};
+/// use kane_models::RigidBody as MySat;
+/// use kane_runtime::loads::user::{LoadContext, LoadSource, ModelInfo};
+/// use kane_runtime::nalgebra::Vector3;
+///
+/// /// A constant thrust along the root's b1 axis (N), from `"thrust_n"`.
+/// struct Thruster {
+///     body: usize,
+///     thrust_n: f64,
+/// }
+///
+/// impl LoadSource for Thruster {
+///     fn name(&self) -> &str {
+///         "thruster"
+///     }
+///     fn add(&self, _ctx: &LoadContext, force: &mut [Vector3<f64>], _torque: &mut [Vector3<f64>]) {
+///         force[self.body].x += self.thrust_n;
+///     }
+/// }
+///
+/// fn thruster(
+///     params: &serde_json::Map<String, serde_json::Value>,
+///     info: &ModelInfo,
+/// ) -> Result<Arc<dyn LoadSource>, String> {
+///     let thrust_n = params
+///         .get("thrust_n")
+///         .and_then(|v| v.as_f64())
+///         .ok_or("thrust_n (N) is required")?;
+///     let body = info.root.ok_or("the thruster needs a floating root")?.body;
+///     Ok(Arc::new(Thruster { body, thrust_n }))
+/// }
+///
+/// fn main() -> std::process::ExitCode {
+///     kane_cli::main_with_loads(&[model::<MySat>("my_sat")], &[load("thruster", thruster)])
+/// }
+/// ```
+pub fn load(name: &'static str, build: LoadBuilder) -> RegisteredLoad {
+    RegisteredLoad { name, build }
 }
 
 /// Registers the `#[kane_model]` struct `M` under `name`.
@@ -58,6 +121,7 @@ impl<M> SizeVisitor<M> for TypeName {
 
 struct Run<'a, 'p> {
     scenario: &'a Scenario,
+    loads: &'a [RegisteredLoad],
     progress: Progress<'p>,
 }
 
@@ -69,15 +133,20 @@ impl<M: Default + Sync> SizeVisitor<M> for Run<'_, '_> {
     where
         M: KaneModel<NQ, NU, NB>,
     {
-        run_model::<M, NQ, NU, NB, NX, NS>(M::default(), self.scenario, self.progress)
+        run_model::<M, NQ, NU, NB, NX, NS>(M::default(), self.scenario, self.loads, self.progress)
     }
 }
 
 fn run_entry<M: ModelSizes + Default + Sync>(
     scenario: &Scenario,
+    loads: &[RegisteredLoad],
     progress: Progress,
 ) -> Result<Report, Error> {
-    M::with_sizes(Run { scenario, progress })
+    M::with_sizes(Run {
+        scenario,
+        loads,
+        progress,
+    })
 }
 
 struct Derivative<'a>(&'a Request);
@@ -98,22 +167,48 @@ fn derivative_entry<M: ModelSizes + Default>(request: &Request) -> Result<Respon
     M::with_sizes(Derivative(request))
 }
 
-/// The models of one program: the paper's, then the user's.
+/// The models of one program (the paper's, then the user's) and its user load sources.
 #[derive(Clone)]
 pub struct Registry {
     models: Vec<RegisteredModel>,
+    loads: Vec<RegisteredLoad>,
 }
 
 impl Registry {
-    /// The paper's models: `rigid_body`, `two_body`, `locked_two_body`.
+    /// The paper's models (`rigid_body`, `two_body`, `locked_two_body`), the
+    /// `reaction_wheels` spacecraft, and the load sources `pd_attitude` and `wheel_pd`.
     pub fn builtin() -> Registry {
         Registry {
             models: vec![
                 model::<RigidBody>("rigid_body"),
                 model::<TwoBody>("two_body"),
                 model::<LockedTwoBody>("locked_two_body"),
+                model::<ReactionWheels>("reaction_wheels"),
+            ],
+            loads: vec![
+                load("pd_attitude", crate::user_loads::pd_attitude),
+                load("wheel_pd", crate::user_loads::wheel_pd),
             ],
         }
+    }
+
+    /// This registry with the user load sources `user`; a name registered twice is an error.
+    pub fn with_loads(mut self, user: &[RegisteredLoad]) -> Result<Registry, Error> {
+        for l in user {
+            if self.loads.iter().any(|k| k.name == l.name) {
+                return Err(Error::Argument(format!(
+                    "load name `{}` is registered twice",
+                    l.name
+                )));
+            }
+            self.loads.push(*l);
+        }
+        Ok(self)
+    }
+
+    /// The registered load names, in registration order.
+    pub fn load_names(&self) -> Vec<&'static str> {
+        self.loads.iter().map(|l| l.name).collect()
     }
 
     /// The paper's models and `user`; a name registered twice is an error.
@@ -149,7 +244,7 @@ impl Registry {
         let model = self
             .get(&scenario.model.kind)
             .map_err(|e| Error::key("model.kind", e.to_string()))?;
-        (model.run)(scenario, progress)
+        (model.run)(scenario, &self.loads, progress)
     }
 
     /// The registered names, in registration order.

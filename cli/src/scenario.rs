@@ -193,6 +193,19 @@ pub struct EnvironmentSpec {
     /// The spacecraft's sail (each body's first axis a sail normal).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sail: Option<SailSpec>,
+    /// Registered user load sources (controllers, motors) acting besides these.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub loads: Vec<LoadSpec>,
+}
+
+/// One user load source: its registered name and its own parameters.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct LoadSpec {
+    /// The registered name (`pd_attitude`, `wheel_pd`, or a user's).
+    pub kind: String,
+    /// Every other key, for the source to read.
+    #[serde(flatten)]
+    pub params: serde_json::Map<String, serde_json::Value>,
 }
 
 fn yes() -> bool {
@@ -204,6 +217,7 @@ impl Default for EnvironmentSpec {
         EnvironmentSpec {
             gravity_gradient: true,
             sail: None,
+            loads: Vec::new(),
         }
     }
 }

@@ -2,7 +2,7 @@
 //! state, the tolerances and output times, then the trajectory table of `trajectory.csv` and
 //! the facts of `summary.json`.
 
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 use kane_runtime::attitude::{
@@ -18,13 +18,14 @@ use kane_runtime::cr3bp::{
     halo_orbit, lyapunov_orbit, sail_orbit, Branch, Cr3bp, Dynamics, LibrationPoint, PeriodicOrbit,
     ReferenceTrajectory, State,
 };
+use kane_runtime::loads::user::{LoadContext, LoadSource, ModelInfo};
 use kane_runtime::loads::{Environment, SailEnvironment};
 use kane_runtime::nalgebra::{SVector, Vector3};
 use kane_runtime::{FloatingRoot, JointType, KaneModel};
 use serde::Serialize;
 
 use crate::error::Error;
-use crate::registry::Progress;
+use crate::registry::{Progress, RegisteredLoad};
 use crate::scenario::{ReferenceMode, ReferenceSpec, Scenario};
 use crate::validate::{
     check_state, configure, finite, nonnegative, positive, unit_euler_parameters, vector,
@@ -280,6 +281,8 @@ pub struct Row {
     pub reference_jacobi_drift: f64,
     /// (J - J0) / |J0| of the coupled Jacobi integral (NaN where not defined).
     pub coupled_jacobi_relative_drift: f64,
+    /// The user load sources' outputs, in the order of [`Trajectory::load_columns`].
+    pub loads: Vec<f64>,
 }
 
 impl Row {
@@ -296,6 +299,8 @@ pub struct Trajectory {
     pub joint_columns: Vec<String>,
     /// Generalized speed columns (the model's names).
     pub speed_columns: Vec<String>,
+    /// The user load sources' output columns (e.g. `pointing_error_deg`), last in the table.
+    pub load_columns: Vec<String>,
     /// One row per sample, the last at the run's last state.
     pub rows: Vec<Row>,
 }
@@ -337,6 +342,7 @@ impl Trajectory {
             ]
             .map(String::from),
         );
+        h.extend(self.load_columns.iter().cloned());
         h
     }
 
@@ -358,6 +364,7 @@ impl Trajectory {
                 r.reference_jacobi_drift,
                 r.coupled_jacobi_relative_drift,
             ]);
+            cells.extend(&r.loads);
             let cells: Vec<String> = cells.iter().map(|x| format!("{x:.12e}")).collect();
             out.push_str(&cells.join(","));
             out.push('\n');
@@ -690,6 +697,7 @@ pub fn run_model<
 >(
     mut model: M,
     s: &Scenario,
+    loads: &[RegisteredLoad],
     progress: Progress,
 ) -> Result<Report, Error>
 where
@@ -698,8 +706,8 @@ where
     configure(&mut model, &s.model.kind, &s.model.params, omega_rad_s())
         .map_err(|e| Error::key("model.params", e.to_string()))?;
     match s.reference_mode {
-        ReferenceMode::Integrated => fly::<M, NQ, NU, NB, NX>(model, s, progress),
-        ReferenceMode::Stored => fly::<M, NQ, NU, NB, NS>(model, s, progress),
+        ReferenceMode::Integrated => fly::<M, NQ, NU, NB, NX>(model, s, loads, progress),
+        ReferenceMode::Stored => fly::<M, NQ, NU, NB, NS>(model, s, loads, progress),
     }
 }
 
@@ -719,9 +727,44 @@ fn reference_and_duration(s: &Scenario) -> Result<(Reference, f64), Error> {
     Ok((refr, t_end))
 }
 
+/// The scenario's `environment.loads`, built for model `M`.
+fn user_loads<M, const NQ: usize, const NU: usize, const NB: usize>(
+    s: &Scenario,
+    registered: &[RegisteredLoad],
+) -> Result<Vec<Arc<dyn LoadSource>>, Error>
+where
+    M: KaneModel<NQ, NU, NB>,
+{
+    let info = ModelInfo::of::<M, NQ, NU, NB>();
+    s.environment
+        .loads
+        .iter()
+        .enumerate()
+        .map(|(i, spec)| {
+            let key = format!("environment.loads[{i}]");
+            let known = registered
+                .iter()
+                .find(|l| l.name == spec.kind)
+                .ok_or_else(|| {
+                    let names: Vec<&str> = registered.iter().map(|l| l.name).collect();
+                    Error::key(
+                        &key,
+                        format!(
+                            "unknown load `{}`; registered loads: {}",
+                            spec.kind,
+                            names.join(", ")
+                        ),
+                    )
+                })?;
+            (known.build)(&spec.params, &info).map_err(|e| Error::key(&key, e))
+        })
+        .collect()
+}
+
 fn fly<M, const NQ: usize, const NU: usize, const NB: usize, const NX: usize>(
     model: M,
     s: &Scenario,
+    loads: &[RegisteredLoad],
     progress: Progress,
 ) -> Result<Report, Error>
 where
@@ -735,7 +778,8 @@ where
         Some(traj) => ReferenceSource::Stored(traj),
         None => ReferenceSource::Integrated(refr.dynamics),
     };
-    let system = CoupledSystem::new(model, environment(s)?, source)?;
+    let sources = user_loads::<M, NQ, NU, NB>(s, loads)?;
+    let system = CoupledSystem::new(model, environment(s)?, source)?.with_user_loads(sources);
     let (joint_q, joint_u) = joint_state::<M, NQ, NU, NB>(s)?;
     let (q0, u0) = initial_conditions(s)?.state(&system.model, &root, joint_q, joint_u);
     let y0 = system.join::<NX>(&refr.state0, &q0, &u0)?;
@@ -866,14 +910,47 @@ where
                 euler_norm_error: euler_norm_error(root, &smp.q),
                 reference_jacobi_drift: jacobi.map_or(f64::NAN, |(a, b)| b - a),
                 coupled_jacobi_relative_drift: coupled.map_or(f64::NAN, |(a, b)| (b - a) / a.abs()),
+                loads: load_outputs(system, smp).into_iter().map(|o| o.1).collect(),
             }
         })
         .collect();
+    let load_columns = samples
+        .first()
+        .map(|smp| load_outputs(system, smp).into_iter().map(|o| o.0).collect())
+        .unwrap_or_default();
     Trajectory {
         joint_columns: joints.into_iter().map(|j| j.1).collect(),
         speed_columns: M::U_NAMES.iter().map(|n| n.to_string()).collect(),
+        load_columns,
         rows,
     }
+}
+
+/// Every user load source's outputs at a sample, in source order.
+fn load_outputs<M, const NQ: usize, const NU: usize, const NB: usize>(
+    system: &CoupledSystem<M, NQ, NU, NB>,
+    smp: &Sample<NQ, NU>,
+) -> Vec<(String, f64)>
+where
+    M: KaneModel<NQ, NU, NB>,
+{
+    if system.user_loads.is_empty() {
+        return Vec::new();
+    }
+    let kinematics = system.model.kinematics(&smp.q, &smp.u);
+    let ctx = LoadContext {
+        t: smp.t,
+        reference: &smp.reference,
+        q: smp.q.as_slice(),
+        u: smp.u.as_slice(),
+        kinematics: &kinematics,
+        mass: &system.mass,
+    };
+    system
+        .user_loads
+        .iter()
+        .flat_map(|source| source.outputs(&ctx))
+        .collect()
 }
 
 /// Largest |x| of a column, `None` if no row defines it.

@@ -19,6 +19,7 @@ fn short(mut s: Scenario, revolutions: f64) -> Scenario {
     s.duration.revolutions = Some(revolutions);
     s.duration.days = None;
     s.output.interval_revolutions = Some(revolutions / 20.0);
+    s.output.interval_s = None;
     s
 }
 

@@ -13,7 +13,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 use crate::error::Error;
-use crate::registry::{RegisteredModel, Registry};
+use crate::registry::{RegisteredLoad, RegisteredModel, Registry};
 
 /// kane: spacecraft dynamics near the Earth-Moon libration points, derived with Kane's method.
 #[derive(Parser)]
@@ -68,6 +68,12 @@ enum Command {
 /// command, and reports a failure as one `error: ...` line on stderr with exit code 1 (clap's
 /// own usage errors exit with 2; README, section 'Reliability', lists every status).
 pub fn main(models: &[RegisteredModel]) -> ExitCode {
+    main_with_loads(models, &[])
+}
+
+/// [`main`] with the user's load sources `loads` registered too (scenario files name them in
+/// `environment.loads`).
+pub fn main_with_loads(models: &[RegisteredModel], loads: &[RegisteredLoad]) -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
@@ -76,7 +82,10 @@ pub fn main(models: &[RegisteredModel]) -> ExitCode {
             return ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(2));
         }
     };
-    match Registry::with(models).and_then(|registry| execute(&registry, cli.command)) {
+    match Registry::with(models)
+        .and_then(|r| r.with_loads(loads))
+        .and_then(|registry| execute(&registry, cli.command))
+    {
         Ok(()) | Err(Error::BrokenPipe) => ExitCode::SUCCESS,
         Err(e) => {
             crate::output::note(&format!("error: {e}"));

@@ -36,9 +36,11 @@ impl<M: KaneModel<NQ, NU, NB>, const NQ: usize, const NU: usize, const NB: usize
         matches!(d.forcing, Forcing::None).then(|| d.model.jacobi(reference))
     }
 
-    /// Whether the coupled system has the Jacobi integral (no sail, natural reference).
+    /// Whether the coupled system has the Jacobi integral (no sail, no user loads, natural
+    /// reference).
     pub fn is_conservative(&self) -> bool {
         self.environment.sail.is_none()
+            && self.user_loads.is_empty()
             && matches!(self.reference.dynamics().forcing, Forcing::None)
     }
 

@@ -1,0 +1,95 @@
+//! `environment.loads`: registered user load sources in scenario files.
+
+mod common;
+
+use common::{run, scenario_json, scratch, write_scenario};
+use serde_json::json;
+
+#[test]
+fn a_reaction_wheel_slew_reaches_its_target_and_writes_the_wheel_momentum() {
+    let dir = scratch("wheels");
+    let path = write_scenario(&dir, "s", &scenario_json("wheels_slew_az5000"));
+    let out = dir.join("out");
+    let o = run(&["run", &path, "--out", out.to_str().unwrap()]);
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    let text = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    for c in [
+        "pointing_error_deg",
+        "W1_momentum_Nms",
+        "W3_motor_torque_Nm",
+    ] {
+        assert!(header.contains(&c), "{c} in {header:?}");
+    }
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
+        .collect();
+    let (first, last) = (&rows[0], rows.last().unwrap());
+    assert!(first[col("pointing_error_deg")] > 30.0);
+    assert!(
+        last[col("pointing_error_deg")] < 0.01,
+        "{}",
+        last[col("pointing_error_deg")]
+    );
+    // The wheels took up the bus's motion on the way: |h| of W3 reached more than 0.5 N m s.
+    let peak = rows
+        .iter()
+        .map(|r| r[col("W3_momentum_Nms")].abs())
+        .fold(0.0, f64::max);
+    assert!(peak > 0.5, "{peak}");
+    assert!(out.join("loads.png").exists());
+}
+
+#[test]
+fn bad_load_entries_name_the_entry_and_the_problem() {
+    let dir = scratch("bad-loads");
+    let base = scenario_json("wheels_slew_az5000");
+    let cases = [
+        (
+            json!([{"kind": "pid"}]),
+            "unknown load `pid`; registered loads: pd_attitude, wheel_pd",
+        ),
+        (
+            json!([{"kind": "wheel_pd", "kd": 3.0}]),
+            "missing field `kp`",
+        ),
+        (
+            json!([{"kind": "wheel_pd", "kp": 1, "kd": 3, "gain": 2}]),
+            "unknown field `gain`",
+        ),
+        (
+            json!([{"kind": "pd_attitude", "kp": -1, "kd": 3}]),
+            "kp must be finite and not negative",
+        ),
+        (
+            json!([{"kind": "pd_attitude", "kp": 1, "kd": 3, "target_euler_parameters": [0, 0, 0, 2]}]),
+            "unit norm",
+        ),
+    ];
+    for (k, (loads, expected)) in cases.iter().enumerate() {
+        let mut v = base.clone();
+        v["environment"]["loads"] = loads.clone();
+        let path = write_scenario(&dir, &format!("bad{k}"), &v);
+        let out = dir.join(format!("out{k}"));
+        let o = run(&["run", &path, "--out", out.to_str().unwrap()]);
+        assert_eq!(o.code, Some(1), "case {k}: {}", o.stderr);
+        let e = o.error_line();
+        assert!(e.contains("environment.loads[0]"), "case {k}: {e}");
+        assert!(
+            e.contains(expected),
+            "case {k}: expected `{expected}` in {e}"
+        );
+    }
+    // Wheels need wheels.
+    let mut v = scenario_json("v1_rigid_az5000_unperturbed");
+    v["environment"]["loads"] = json!([{"kind": "wheel_pd", "kp": 1, "kd": 3}]);
+    let path = write_scenario(&dir, "rigid", &v);
+    let o = run(&["run", &path, "--out", dir.join("rigid").to_str().unwrap()]);
+    assert!(
+        o.error_line().contains("no body on a revolute joint"),
+        "{}",
+        o.stderr
+    );
+}
