@@ -37,7 +37,7 @@ enum Command {
     Derivative(derivative::Args),
     /// Run a coupled orbit-attitude scenario: trajectory.csv, summary.json and plots.
     #[command(
-        after_help = "Writes DIR/trajectory.csv (time, 3-2-1 and 3-2-3 angles, joint angles, delta, u, monitors),\nDIR/summary.json and DIR/*.png. Scenario schema: README, section 'Scenario files'.\n\nExample:\n  kane run scenarios/v1_rigid_az5000_perturbed.json --out out/v1"
+        after_help = "Writes DIR/trajectory.csv (time, 3-2-1 and 3-2-3 angles, joint angles, delta, u, monitors),\nDIR/summary.json and DIR/*.png; with a `control` section also DIR/control.json and\nDIR/control.png (turn-and-hold corrections). Scenario schema: README, section 'Scenario files'.\n\nExamples:\n  kane run scenarios/v1_rigid_az5000_perturbed.json --out out/v1\n  kane run scenarios/v6_control_decoupled_0p2.json --out out/v6_control"
     )]
     Run(run::Args),
     /// Run many variations of one scenario on every core into one table (or merge shards).
