@@ -2,7 +2,7 @@
 //! state, the tolerances and output times, then the trajectory table of `trajectory.csv` and
 //! the facts of `summary.json`.
 
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 use kane_runtime::attitude::{
@@ -18,13 +18,14 @@ use kane_runtime::cr3bp::{
     halo_orbit, lyapunov_orbit, sail_orbit, Branch, Cr3bp, Dynamics, LibrationPoint, PeriodicOrbit,
     ReferenceTrajectory, State,
 };
+use kane_runtime::loads::user::{LoadContext, LoadSource, ModelInfo};
 use kane_runtime::loads::{Environment, SailEnvironment};
 use kane_runtime::nalgebra::{SVector, Vector3};
 use kane_runtime::{FloatingRoot, JointType, KaneModel};
 use serde::Serialize;
 
 use crate::error::Error;
-use crate::registry::Progress;
+use crate::registry::{Progress, RegisteredLoad};
 use crate::scenario::{ReferenceMode, ReferenceSpec, Scenario};
 use crate::validate::{
     check_state, configure, finite, nonnegative, positive, unit_euler_parameters, vector,
@@ -280,6 +281,8 @@ pub struct Row {
     pub reference_jacobi_drift: f64,
     /// (J - J0) / |J0| of the coupled Jacobi integral (NaN where not defined).
     pub coupled_jacobi_relative_drift: f64,
+    /// The user load sources' outputs, in the order of [`Trajectory::load_columns`].
+    pub loads: Vec<f64>,
 }
 
 impl Row {
@@ -296,6 +299,8 @@ pub struct Trajectory {
     pub joint_columns: Vec<String>,
     /// Generalized speed columns (the model's names).
     pub speed_columns: Vec<String>,
+    /// The user load sources' output columns (e.g. `pointing_error_deg`), last in the table.
+    pub load_columns: Vec<String>,
     /// One row per sample, the last at the run's last state.
     pub rows: Vec<Row>,
 }
@@ -337,6 +342,7 @@ impl Trajectory {
             ]
             .map(String::from),
         );
+        h.extend(self.load_columns.iter().cloned());
         h
     }
 
@@ -358,6 +364,7 @@ impl Trajectory {
                 r.reference_jacobi_drift,
                 r.coupled_jacobi_relative_drift,
             ]);
+            cells.extend(&r.loads);
             let cells: Vec<String> = cells.iter().map(|x| format!("{x:.12e}")).collect();
             out.push_str(&cells.join(","));
             out.push('\n');
@@ -387,6 +394,8 @@ pub struct Report {
     pub trajectory: Trajectory,
     /// What `summary.json` holds.
     pub summary: Summary,
+    /// `control.json` and the control figure's paths, for a scenario with a `control` section.
+    pub control: Option<crate::control::ControlReport>,
 }
 
 /// The root's orientation from `initial.orientation` (default aligned).
@@ -411,10 +420,11 @@ fn orientation(s: &Scenario) -> Result<[f64; 4], Error> {
     }
 }
 
-/// omega^{a b} in root-frame components from `initial.angular_velocity` (rad/s).
-fn angular_velocity(s: &Scenario, e: &[f64; 4]) -> Result<Vector3<f64>, Error> {
+/// The body rates `initial.angular_velocity` gives (`body_rad_s` or the spin), root-frame
+/// components (rad/s), without the sunlight frame's rate.
+pub fn specified_rates(s: &Scenario) -> Result<Vector3<f64>, Error> {
     let w = &s.initial.angular_velocity;
-    let omega_ab = match (&w.body_rad_s, w.spin_rad_s, w.spin_axis) {
+    let rates = match (&w.body_rad_s, w.spin_rad_s, w.spin_axis) {
         (Some(_), Some(_), _) => {
             return Err(Error::key(
                 "initial.angular_velocity",
@@ -442,8 +452,13 @@ fn angular_velocity(s: &Scenario, e: &[f64; 4]) -> Result<Vector3<f64>, Error> {
         }
         (None, None, None) => [0.0; 3],
     };
-    let mut omega_ab = Vector3::from(omega_ab);
-    if w.track_sunlight {
+    Ok(Vector3::from(rates))
+}
+
+/// omega^{a b} in root-frame components from `initial.angular_velocity` (rad/s).
+fn angular_velocity(s: &Scenario, e: &[f64; 4]) -> Result<Vector3<f64>, Error> {
+    let mut omega_ab = specified_rates(s)?;
+    if s.initial.angular_velocity.track_sunlight {
         // The sunlight frame turns at -W_l about a3 relative to a.
         let l_rate = Vector3::new(0.0, 0.0, -SUNLIGHT_RATE / t_star_s());
         omega_ab += dcm_from_euler_parameters(e).transpose() * l_rate;
@@ -694,16 +709,17 @@ pub fn run_model<
 >(
     mut model: M,
     s: &Scenario,
+    loads: &[RegisteredLoad],
     progress: Progress,
 ) -> Result<Report, Error>
 where
-    M: KaneModel<NQ, NU, NB>,
+    M: KaneModel<NQ, NU, NB> + Sync,
 {
     configure(&mut model, &s.model.kind, &s.model.params, omega_rad_s())
         .map_err(|e| Error::key("model.params", e.to_string()))?;
     match s.reference_mode {
-        ReferenceMode::Integrated => fly::<M, NQ, NU, NB, NX>(model, s, progress),
-        ReferenceMode::Stored => fly::<M, NQ, NU, NB, NS>(model, s, progress),
+        ReferenceMode::Integrated => fly::<M, NQ, NU, NB, NX>(model, s, loads, progress),
+        ReferenceMode::Stored => fly::<M, NQ, NU, NB, NS>(model, s, loads, progress),
     }
 }
 
@@ -723,13 +739,48 @@ fn reference_and_duration(s: &Scenario) -> Result<(Reference, f64), Error> {
     Ok((refr, t_end))
 }
 
+/// The scenario's `environment.loads`, built for model `M`.
+fn user_loads<M, const NQ: usize, const NU: usize, const NB: usize>(
+    s: &Scenario,
+    registered: &[RegisteredLoad],
+) -> Result<Vec<Arc<dyn LoadSource>>, Error>
+where
+    M: KaneModel<NQ, NU, NB>,
+{
+    let info = ModelInfo::of::<M, NQ, NU, NB>();
+    s.environment
+        .loads
+        .iter()
+        .enumerate()
+        .map(|(i, spec)| {
+            let key = format!("environment.loads[{i}]");
+            let known = registered
+                .iter()
+                .find(|l| l.name == spec.kind)
+                .ok_or_else(|| {
+                    let names: Vec<&str> = registered.iter().map(|l| l.name).collect();
+                    Error::key(
+                        &key,
+                        format!(
+                            "unknown load `{}`; registered loads: {}",
+                            spec.kind,
+                            names.join(", ")
+                        ),
+                    )
+                })?;
+            (known.build)(&spec.params, &info).map_err(|e| Error::key(&key, e))
+        })
+        .collect()
+}
+
 fn fly<M, const NQ: usize, const NU: usize, const NB: usize, const NX: usize>(
     model: M,
     s: &Scenario,
+    loads: &[RegisteredLoad],
     progress: Progress,
 ) -> Result<Report, Error>
 where
-    M: KaneModel<NQ, NU, NB>,
+    M: KaneModel<NQ, NU, NB> + Sync,
 {
     let root = M::FLOATING_ROOT
         .ok_or_else(|| Error::key("model.kind", "the model has no floating root"))?;
@@ -739,7 +790,8 @@ where
         Some(traj) => ReferenceSource::Stored(traj),
         None => ReferenceSource::Integrated(refr.dynamics),
     };
-    let system = CoupledSystem::new(model, environment(s)?, source)?;
+    let sources = user_loads::<M, NQ, NU, NB>(s, loads)?;
+    let system = CoupledSystem::new(model, environment(s)?, source)?.with_user_loads(sources);
     let (joint_q, joint_u) = joint_state::<M, NQ, NU, NB>(s)?;
     let (q0, u0) = initial_conditions(s)?.state(&system.model, &root, joint_q, joint_u);
     let y0 = system.join::<NX>(&refr.state0, &q0, &u0)?;
@@ -776,7 +828,29 @@ where
         interrupt: crate::interrupt::flag(),
     };
     let started = Instant::now();
-    let result = run(&system, y0, &opts, &mut |t| progress(t, t_end))?;
+    let (result, control) = match &s.control {
+        None => (run(&system, y0, &opts, &mut |t| progress(t, t_end))?, None),
+        Some(spec) => {
+            let reference = match &refr.stored {
+                Some(traj) => traj.clone(),
+                None => ReferenceTrajectory::periodic(
+                    &periodic_orbit(&s.reference)?
+                        .ok_or_else(|| Error::key("control", "needs a periodic sail reference"))?,
+                )?,
+            };
+            let (result, report) = crate::control::fly(
+                &system,
+                s,
+                spec,
+                &reference,
+                (q0, u0),
+                y0,
+                &opts,
+                &mut |t| progress(t, t_end),
+            )?;
+            (result, Some(report))
+        }
+    };
     let wall = started.elapsed().as_secs_f64();
     let trajectory = tabulate(&system, &root, &refr, &result, period_s);
     let summary = summarize(s, &refr, t_end, period_s, &trajectory, &result, wall);
@@ -784,6 +858,7 @@ where
         stop: result.stop,
         trajectory,
         summary,
+        control,
     })
 }
 
@@ -847,14 +922,47 @@ where
                 euler_norm_error: euler_norm_error(root, &smp.q),
                 reference_jacobi_drift: jacobi.map_or(f64::NAN, |(a, b)| b - a),
                 coupled_jacobi_relative_drift: coupled.map_or(f64::NAN, |(a, b)| (b - a) / a.abs()),
+                loads: load_outputs(system, smp).into_iter().map(|o| o.1).collect(),
             }
         })
         .collect();
+    let load_columns = samples
+        .first()
+        .map(|smp| load_outputs(system, smp).into_iter().map(|o| o.0).collect())
+        .unwrap_or_default();
     Trajectory {
         joint_columns: joints.into_iter().map(|j| j.1).collect(),
         speed_columns: M::U_NAMES.iter().map(|n| n.to_string()).collect(),
+        load_columns,
         rows,
     }
+}
+
+/// Every user load source's outputs at a sample, in source order.
+fn load_outputs<M, const NQ: usize, const NU: usize, const NB: usize>(
+    system: &CoupledSystem<M, NQ, NU, NB>,
+    smp: &Sample<NQ, NU>,
+) -> Vec<(String, f64)>
+where
+    M: KaneModel<NQ, NU, NB>,
+{
+    if system.user_loads.is_empty() {
+        return Vec::new();
+    }
+    let kinematics = system.model.kinematics(&smp.q, &smp.u);
+    let ctx = LoadContext {
+        t: smp.t,
+        reference: &smp.reference,
+        q: smp.q.as_slice(),
+        u: smp.u.as_slice(),
+        kinematics: &kinematics,
+        mass: &system.mass,
+    };
+    system
+        .user_loads
+        .iter()
+        .flat_map(|source| source.outputs(&ctx))
+        .collect()
 }
 
 /// Largest |x| of a column, `None` if no row defines it.

@@ -943,7 +943,8 @@ fn joints_tokens(model: &Model) -> Vec<TokenStream> {
             };
             let (coordinate, speed) = (option(coordinate), option(speed));
             let actuator = option(j.forces.actuator);
-            quote!(#rt::JointInfo { kind: #kind, parent: #parent, child: #child, coordinate: #coordinate, speed: #speed, actuator: #actuator })
+            let mounted = j.frame.is_some();
+            quote!(#rt::JointInfo { kind: #kind, parent: #parent, child: #child, coordinate: #coordinate, speed: #speed, actuator: #actuator, mounted: #mounted })
         })
         .collect()
 }

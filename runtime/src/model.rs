@@ -285,6 +285,9 @@ pub struct JointInfo {
     pub speed: Option<usize>,
     /// Index of the joint's actuator input in [`Loads::joint`], if it declares one.
     pub actuator: Option<usize>,
+    /// Whether the joint declares `frame = ..`: its axis is then given in that joint frame,
+    /// not in the parent's.
+    pub mounted: bool,
 }
 
 /// A multibody model whose Kane's equations `A(q) u' = w(q, u, loads)` were derived at compile
