@@ -1,6 +1,7 @@
 //! The coupled simulation against physics, through the runtime's own API (no scenario files,
 //! no command line): the coupled Jacobi integral, mass-scale invariance, and a rigid body's
-//! attitude against an independent attitude-only integration.
+//! attitude against an independent attitude-only integration, and a spherical payload flown
+//! from Rust.
 
 use kane_models::{RigidBody, TwoBody};
 use kane_runtime::attitude::{dcm_from_321, dcm_from_323, euler_parameters_from_dcm};
@@ -229,4 +230,80 @@ fn rigid_body_attitude_matches_an_attitude_only_integration() {
             "a single body's center of mass stays on the reference"
         );
     }
+}
+
+#[kane_runtime::kane_model(
+    reference = rotating(axis = 3, rate = omega),
+    root = floating(Bus, orientation = euler_parameters, angular = [w1, w2, w3], linear = [v1, v2, v3]),
+    body(Bus, mass = 500.0, inertia = diag(200.0, 260.0, 230.0)),
+    body(Payload, mass = 20.0, inertia = diag(1.0, 1.6, 0.8)),
+    joint(spherical(Bus -> Payload, orientation = euler_parameters(p1, p2, p3, p4),
+        angular = [x1, x2, x3], frame = rotate(2, deg(30)),
+        at = [0.0, 0.0, 1.0], to_child = [0.1, 0.0, 0.3])),
+)]
+struct GimballedPayload {
+    omega: f64,
+}
+
+#[test]
+fn a_spherical_payload_flies_in_the_coupled_simulation() {
+    // The payload turned 20 deg about its 3-axis and spinning relative to the bus: the coupled
+    // run integrates its Euler parameters like the root's; J stays an integral (its drift is
+    // integration error at rtol 1e-11) and both sets of Euler parameters stay unit.
+    let orbit = halo_orbit(
+        &Cr3bp::default(),
+        LibrationPoint::L1,
+        Branch::Northern,
+        5000.0,
+    )
+    .unwrap();
+    let system = CoupledSystem::new(
+        GimballedPayload {
+            omega: omega_rad_s(),
+        },
+        Environment::default(),
+        ReferenceSource::Integrated(orbit.dynamics),
+    )
+    .unwrap();
+    let root = GimballedPayload::FLOATING_ROOT.unwrap();
+    let half = 10f64.to_radians();
+    let mut joint_q = SVector::<f64, 11>::zeros();
+    joint_q[6] = half.sin();
+    joint_q[7] = half.cos();
+    let mut joint_u = SVector::<f64, 9>::zeros();
+    joint_u[3] = 0.01;
+    joint_u[5] = -0.02;
+    let (q, u) = InitialConditions::default().state(&system.model, &root, joint_q, joint_u);
+    let y0 = system.join::<26>(&orbit.state0, &q, &u).unwrap();
+    let t_end = 0.01 * orbit.period * t_star_s();
+    let tolerances = CoupledTolerances {
+        rtol: 1e-11,
+        ..CoupledTolerances::default()
+    };
+    let opts = RunOptions {
+        t0: 0.0,
+        t_end,
+        tolerances: tolerances.per_component::<11, 9, 26>(&root),
+        output_times: (0..=20).map(|k| t_end * k as f64 / 20.0).collect(),
+        max_delta_m: None,
+        rectify_above_m: None,
+        max_steps: 10_000_000,
+        interrupt: None,
+    };
+    let result = run(&system, y0, &opts, &mut |_| {}).unwrap();
+    let j0 = system.coupled_jacobi(&result.samples[0]).unwrap();
+    for s in &result.samples {
+        let drift = ((system.coupled_jacobi(s).unwrap() - j0) / j0.abs()).abs();
+        assert!(drift < 1e-12, "J drift {drift:e}");
+        for first in [0, 4] {
+            let n: f64 = (first..first + 4).map(|i| s.q[i] * s.q[i]).sum();
+            assert!(
+                (n.sqrt() - 1.0).abs() < 1e-9,
+                "Euler parameters at {first}: {n}"
+            );
+        }
+    }
+    // The payload has turned relative to the bus.
+    let last = result.samples.last().unwrap();
+    assert!((last.q[7] - joint_q[7]).abs() > 1e-3);
 }
