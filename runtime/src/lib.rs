@@ -13,6 +13,8 @@
 //!   trajectories.
 //! - [`display`]: numbers in messages, rounded.
 //! - [`roots`]: the one scalar root finder (Illinois), for events and family searches.
+//! - [`stability`]: the coupled state-transition matrix and monodromy, linearization about
+//!   equilibria at the collinear points, periodic orbit-attitude solutions and their families.
 
 #![warn(missing_docs)]
 
@@ -26,6 +28,7 @@ pub mod integrate;
 pub mod loads;
 pub mod model;
 pub mod roots;
+pub mod stability;
 
 pub use kane_derive::kane_model;
 pub use model::ParameterError;

@@ -1,0 +1,270 @@
+//! Linearization about an equilibrium: the model at rest in the rotating frame with the
+//! reference point O at a collinear libration point, x' = A x + B l.
+//!
+//! x = (q, u) (SI, docs/MODEL.md §4) and l the load inputs, per body a force then a torque (N,
+//! N m, body axes), as the generated code takes them. The environment's own loads (Encke
+//! gravity, gravity gradient, a sail) are part of A; the reference state is held at the point.
+//! The Euler parameters are four coordinates for three degrees of freedom, so A has a zero
+//! eigenvalue along |eps|; [`Linearization::reduced`] is A in a local chart instead: the small
+//! rotation theta of b about its own axes, eps = eps0 (x) (theta/2, 1) (Hamilton product, scalar
+//! last), in place of the Euler parameters.
+
+use nalgebra::{Complex, DMatrix, Matrix3, SVector, Vector3};
+
+use super::error::StabilityError;
+use super::stm::eigenvalues_by_modulus;
+use crate::constants::{omega_rad_s, t_star_s, L_STAR_M};
+use crate::coupled::CoupledSystem;
+use crate::cr3bp::{Cr3bp, Forcing, LibrationPoint, State};
+use crate::model::{FloatingRoot, KaneModel};
+
+/// Largest accepted |x'| of an equilibrium, with q' in units of Omega and u' in units of
+/// Omega^2 (per rad, per m): the residual of an exact equilibrium is rounding, ~1e-16 there.
+pub const EQUILIBRIUM_TOLERANCE: f64 = 1e-9;
+
+/// Largest real part of a "stable" eigenvalue, relative to the largest modulus: the
+/// linearized motion about these equilibria is conservative, so stability means every
+/// eigenvalue on the imaginary axis; computed ones sit within ~1e-15 of it, or ~1e-8 near a
+/// double root, where they split like the square root of the rounding.
+pub const STABLE_REAL_PART: f64 = 1e-6;
+
+/// The linearized equations about one equilibrium.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Linearization {
+    /// The libration point O sits at.
+    pub point: LibrationPoint,
+    /// The equilibrium's q and u (SI).
+    pub q: Vec<f64>,
+    /// The equilibrium's u (SI).
+    pub u: Vec<f64>,
+    /// A = d(q', u')/d(q, u), (NQ + NU) square, SI.
+    pub a: DMatrix<f64>,
+    /// B = d(q', u')/dl, (NQ + NU) x 6 NB: body i's force in columns 6i..6i+3, its torque in
+    /// 6i+3..6i+6 (per N, per N m; body axes). The q' rows are zero.
+    pub b: DMatrix<f64>,
+    /// A in the chart z = (theta (3, rad), the other q, u): (NQ + NU - 1) square.
+    pub reduced: DMatrix<f64>,
+    /// The unit of each slot of z (see `chart_units`), for well-scaled eigenvalues.
+    pub units: Vec<f64>,
+    /// Indices in z of the attitude subsystem: theta, joint coordinates, omega^{ab} and the joint
+    /// speeds (everything but delta and the root's linear speeds). For one rigid body the
+    /// translation does not feel the attitude (point-mass gravity acts at the center of mass),
+    /// so this block's eigenvalues are exactly the attitude's.
+    pub attitude_indices: Vec<usize>,
+}
+
+/// The eigenvalues of a linear system and whether they are all on the imaginary axis.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Spectrum {
+    /// Eigenvalues (1/s), by decreasing modulus.
+    pub eigenvalues: Vec<Complex<f64>>,
+    /// Largest real part (1/s).
+    pub max_real: f64,
+    /// Every real part within [`STABLE_REAL_PART`] of the largest modulus.
+    pub stable: bool,
+}
+
+impl Spectrum {
+    /// The spectrum of the square matrix `m` (1/s) acting on slots whose units are `units`:
+    /// computed from the similar matrix t* diag(1/units) m diag(units), whose entries are all of
+    /// order one, so that the eigenvalues (~1e-6 1/s here) are not lost to rounding of entries
+    /// that differ by twelve orders of magnitude (1 and Omega^2).
+    pub fn of_scaled(m: &DMatrix<f64>, units: &[f64]) -> Result<Self, StabilityError> {
+        let ts = t_star_s();
+        let scaled = DMatrix::from_fn(m.nrows(), m.ncols(), |i, j| {
+            m[(i, j)] * units[j] / units[i] * ts
+        });
+        let eigenvalues: Vec<Complex<f64>> = eigenvalues_by_modulus(scaled)?
+            .into_iter()
+            .map(|e| e / ts)
+            .collect();
+        let max_real = eigenvalues
+            .iter()
+            .map(|e| e.re)
+            .fold(f64::NEG_INFINITY, f64::max);
+        let scale = eigenvalues.first().map_or(0.0, |e| e.norm());
+        Ok(Spectrum {
+            stable: max_real <= STABLE_REAL_PART * scale,
+            max_real,
+            eigenvalues,
+        })
+    }
+}
+
+/// The 4 x 3 matrix E(eps) with d eps = E theta for a small rotation theta about the body axes:
+/// eps (x) (theta/2, 1) = eps + E theta; E^T E = 1/4 for unit eps.
+pub fn chart_basis(eps: &[f64; 4]) -> nalgebra::Matrix4x3<f64> {
+    let v = Vector3::new(eps[0], eps[1], eps[2]);
+    let top = (Matrix3::identity() * eps[3] + v.cross_matrix()) * 0.5;
+    let mut e = nalgebra::Matrix4x3::zeros();
+    e.fixed_view_mut::<3, 3>(0, 0).copy_from(&top);
+    e.fixed_view_mut::<1, 3>(3, 0)
+        .copy_from(&(-v.transpose() * 0.5));
+    e
+}
+
+/// Checks | |eps| - 1 | <= 1e-9.
+pub fn check_unit(eps: &[f64; 4]) -> Result<(), StabilityError> {
+    let n = eps.iter().map(|x| x * x).sum::<f64>().sqrt();
+    if (n - 1.0).abs() <= 1e-9 {
+        Ok(())
+    } else {
+        Err(StabilityError::NotUnit(*eps))
+    }
+}
+
+/// The chart maps of a state x of `n` slots whose Euler parameters sit at `orientation`, about
+/// Euler parameters `eps`: x = T z and z = S x for tangent changes, z = (theta, the other slots
+/// of x in order), S T = 1.
+pub fn chart_maps(
+    orientation: &[usize; 4],
+    eps: &[f64; 4],
+    n: usize,
+) -> (DMatrix<f64>, DMatrix<f64>) {
+    let e = chart_basis(eps);
+    let mut t = DMatrix::zeros(n, n - 1);
+    let mut s = DMatrix::zeros(n - 1, n);
+    for (r, &i) in orientation.iter().enumerate() {
+        for k in 0..3 {
+            t[(i, k)] = e[(r, k)];
+            s[(k, i)] = 4.0 * e[(r, k)];
+        }
+    }
+    for (z, i) in (0..n).filter(|i| !orientation.contains(i)).enumerate() {
+        t[(i, z + 3)] = 1.0;
+        s[(z + 3, i)] = 1.0;
+    }
+    (t, s)
+}
+
+/// The slots of x = (q, u) other than the Euler parameters, in order (z's slots after theta).
+fn other_slots(root: &FloatingRoot, nq: usize, nu: usize) -> impl Iterator<Item = usize> + '_ {
+    (0..nq + nu).filter(move |i| *i >= nq || !root.orientation.contains(i))
+}
+
+/// True for the root's translation slots of x = (q, u): delta and the linear speeds.
+fn is_translation(root: &FloatingRoot, nq: usize, i: usize) -> bool {
+    (i < nq && root.position.contains(&i)) || (i >= nq && root.linear.contains(&(i - nq)))
+}
+
+/// Indices in z (see [`chart_maps`], x = (q, u)) of everything but the root's translation.
+fn attitude_indices(root: &FloatingRoot, nq: usize, nu: usize) -> Vec<usize> {
+    (0..3)
+        .chain(
+            other_slots(root, nq, nu)
+                .enumerate()
+                .filter(|(_, i)| !is_translation(root, nq, *i))
+                .map(|(z, _)| z + 3),
+        )
+        .collect()
+}
+
+/// A natural unit of each slot of z: 1 for theta and the joint coordinates (rad, or m), L* for
+/// delta (m), 1/t* for the angular and joint speeds, L*/t* for the root's linear speeds.
+fn chart_units(root: &FloatingRoot, nq: usize, nu: usize) -> Vec<f64> {
+    let ts = t_star_s();
+    let unit = |i: usize| match (i < nq, is_translation(root, nq, i)) {
+        (true, true) => L_STAR_M,
+        (true, false) => 1.0,
+        (false, true) => L_STAR_M / ts,
+        (false, false) => 1.0 / ts,
+    };
+    vec![1.0; 3]
+        .into_iter()
+        .chain(other_slots(root, nq, nu).map(unit))
+        .collect()
+}
+
+/// The reference state at rest at a collinear `point` of `model`.
+pub fn rest_at(model: &Cr3bp, point: LibrationPoint) -> Result<State, StabilityError> {
+    if !point.is_collinear() {
+        return Err(StabilityError::NotCollinear(point));
+    }
+    let r = point.position(model);
+    Ok(State::new(r[0], r[1], r[2], 0.0, 0.0, 0.0))
+}
+
+/// Linearizes `system` about (q, u) with O at rest at `point` (t = 0). The reference must be
+/// natural (no sail acceleration), and (q, u) must be an equilibrium there
+/// ([`EQUILIBRIUM_TOLERANCE`]).
+pub fn linearize<M: KaneModel<NQ, NU, NB>, const NQ: usize, const NU: usize, const NB: usize>(
+    system: &CoupledSystem<M, NQ, NU, NB>,
+    point: LibrationPoint,
+    q: &SVector<f64, NQ>,
+    u: &SVector<f64, NU>,
+) -> Result<Linearization, StabilityError> {
+    let dynamics = system.reference.dynamics();
+    if dynamics.forcing != Forcing::None {
+        return Err(StabilityError::Argument(
+            "the equilibrium needs a natural reference: O rests at the libration point only without a sail".into(),
+        ));
+    }
+    let eps = system.root.orientation.map(|i| q[i]);
+    check_unit(&eps)?;
+    let reference = rest_at(&dynamics.model, point)?;
+    let (qd, ud, jac, _) = system.derivatives_with_jacobian(0.0, &reference, q, u);
+    let w = omega_rad_s();
+    let residual = qd
+        .iter()
+        .map(|x| x.abs() / w)
+        .chain(ud.iter().map(|x| x.abs() / (w * w)))
+        .fold(0.0, f64::max);
+    if residual.is_nan() || residual > EQUILIBRIUM_TOLERANCE {
+        return Err(StabilityError::NotEquilibrium {
+            residual,
+            tolerance: EQUILIBRIUM_TOLERANCE,
+        });
+    }
+    let n = NQ + NU;
+    let mut a = DMatrix::zeros(n, n);
+    a.view_mut((0, 0), (NQ, NQ)).copy_from(&jac.qdot_q);
+    a.view_mut((0, NQ), (NQ, NU)).copy_from(&jac.qdot_u);
+    a.view_mut((NQ, 0), (NU, NQ)).copy_from(&jac.udot_q);
+    a.view_mut((NQ, NQ), (NU, NU)).copy_from(&jac.udot_u);
+    let mut b = DMatrix::zeros(n, 6 * NB);
+    for i in 0..NB {
+        b.view_mut((NQ, 6 * i), (NU, 3))
+            .copy_from(&jac.udot_force[i]);
+        b.view_mut((NQ, 6 * i + 3), (NU, 3))
+            .copy_from(&jac.udot_torque[i]);
+    }
+    let (t, s) = chart_maps(&system.root.orientation, &eps, NQ + NU);
+    let reduced = &s * &a * &t;
+    Ok(Linearization {
+        point,
+        q: q.iter().copied().collect(),
+        u: u.iter().copied().collect(),
+        a,
+        b,
+        reduced,
+        attitude_indices: attitude_indices(&system.root, NQ, NU),
+        units: chart_units(&system.root, NQ, NU),
+    })
+}
+
+impl Linearization {
+    /// The attitude block of [`Self::reduced`] (rows and columns [`Self::attitude_indices`]).
+    pub fn attitude(&self) -> DMatrix<f64> {
+        self.reduced
+            .select_rows(&self.attitude_indices)
+            .select_columns(&self.attitude_indices)
+    }
+
+    /// The units of the attitude block's slots.
+    pub fn attitude_units(&self) -> Vec<f64> {
+        self.attitude_indices
+            .iter()
+            .map(|&i| self.units[i])
+            .collect()
+    }
+
+    /// The attitude block's spectrum.
+    pub fn attitude_spectrum(&self) -> Result<Spectrum, StabilityError> {
+        Spectrum::of_scaled(&self.attitude(), &self.attitude_units())
+    }
+
+    /// The spectrum of the whole reduced linearization (attitude and translation).
+    pub fn spectrum(&self) -> Result<Spectrum, StabilityError> {
+        Spectrum::of_scaled(&self.reduced, &self.units)
+    }
+}

@@ -1,0 +1,417 @@
+//! The stability analyses against physics (issue 9, items 3-5): the coupled state-transition
+//! matrix against central differences of whole coupled trajectories, the coupled monodromy's
+//! reference block against the CR3BP monodromy, the linearized equilibrium at L1 and L2 against
+//! the gravity-gradient attitude equations derived here by hand, and a periodic attitude
+//! motion checked by plain integration.
+
+use kane_models::RigidBody;
+use kane_runtime::attitude::{dcm_from_321, euler_parameters_from_dcm};
+use kane_runtime::constants::{omega_rad_s, t_star_s, L_STAR_M, MU};
+use kane_runtime::coupled::{CoupledSystem, CoupledTolerances, ReferenceSource};
+use kane_runtime::cr3bp::{halo_orbit, Branch, Cr3bp, Dynamics, LibrationPoint, LinearModes};
+use kane_runtime::integrate::{integrate, Dop853, Options};
+use kane_runtime::loads::Environment;
+use kane_runtime::nalgebra::{DMatrix, SMatrix, SVector};
+use kane_runtime::stability::equilibrium::{linearize, Linearization};
+use kane_runtime::stability::map::{inertias_from_ratios, AttitudeModes};
+use kane_runtime::stability::periodic::{periodic_attitude, ShootingOptions};
+use kane_runtime::stability::stm::{monodromy, propagate};
+
+type Sys = CoupledSystem<RigidBody, 7, 6, 1>;
+
+fn body(i: [f64; 3]) -> RigidBody {
+    RigidBody {
+        omega: omega_rad_s(),
+        m: 100.0,
+        i1: i[0],
+        i2: i[1],
+        i3: i[2],
+    }
+}
+
+/// The paper's V.I body (kg m^2).
+const V1: [f64; 3] = [7.083, 11.333, 12.417];
+
+fn tight() -> CoupledTolerances {
+    CoupledTolerances {
+        rtol: 1e-13,
+        reference: 1e-15,
+        attitude: 1e-14,
+        translation: 1e-7,
+    }
+}
+
+/// The coupled state at `t1` from `y0` by plain integration of `CoupledSystem::rhs`.
+fn fly(system: &Sys, y0: &SVector<f64, 19>, t1: f64) -> SVector<f64, 19> {
+    let opts = Options {
+        tol: tight().per_component::<7, 6, 19>(&system.root),
+        ..Options::new(1e-13, 1e-13).max_steps(1_000_000)
+    };
+    integrate(
+        Dop853::default(),
+        |t, y| system.rhs(t, y),
+        0.0,
+        *y0,
+        t1,
+        &opts,
+    )
+    .unwrap()
+    .y
+}
+
+/// Typical size of each slot's variation, to compare entries of different units: 1 for the
+/// reference (nondimensional) and the Euler parameters, 1/t* for rates, L* for delta, L*/t*
+/// for velocities.
+fn slot_scale(i: usize) -> f64 {
+    let ts = t_star_s();
+    match i {
+        0..=5 | 6..=9 => 1.0,
+        10..=12 => L_STAR_M,
+        13..=15 => 1.0 / ts,
+        _ => L_STAR_M / ts,
+    }
+}
+
+/// max |D (a - b) D^-1| / max |D a D^-1| with D = diag(1 / scale).
+fn scaled_error(a: &SMatrix<f64, 19, 19>, b: &SMatrix<f64, 19, 19>) -> f64 {
+    let s = |m: &SMatrix<f64, 19, 19>| {
+        SMatrix::<f64, 19, 19>::from_fn(|i, j| m[(i, j)] * slot_scale(j) / slot_scale(i))
+    };
+    s(&(a - b)).amax() / s(a).amax()
+}
+
+fn halo_system(az_km: f64) -> (Sys, kane_runtime::cr3bp::PeriodicOrbit) {
+    let orbit = halo_orbit(
+        &Cr3bp::default(),
+        LibrationPoint::L1,
+        Branch::Northern,
+        az_km,
+    )
+    .unwrap();
+    let system = CoupledSystem::new(
+        body(V1),
+        Environment::default(),
+        ReferenceSource::Integrated(orbit.dynamics),
+    )
+    .unwrap();
+    (system, orbit)
+}
+
+/// The STM of a perturbed tumbling body with an offset from O, over a quarter revolution of the
+/// Az = 5000 km halo, against central differences of 19 pairs of whole coupled trajectories.
+///
+/// Tolerance 1e-7 of the largest scaled entry: the steps are 1e-6 of each slot's scale, so
+/// the differences' truncation is ~1e-12 and their rounding (integration at rtol 1e-13 divided
+/// by the step) at most ~1e-7; the STM itself is integrated at rtol 1e-13. Measured 1.4e-9.
+/// Leaving out the coupling du'/d(reference) or the translation's effect on the attitude moves
+/// the affected entries by more than 1e-1 of the largest (asserted below).
+#[test]
+fn coupled_stm_matches_differences_of_whole_trajectories() {
+    let (system, orbit) = halo_system(5000.0);
+    let eps = euler_parameters_from_dcm(&dcm_from_321([0.3, -0.2, 0.1]));
+    let mut q = SVector::<f64, 7>::zeros();
+    let mut u = SVector::<f64, 6>::zeros();
+    q.fixed_rows_mut::<4>(0).copy_from_slice(&eps);
+    q.fixed_rows_mut::<3>(4)
+        .copy_from_slice(&[2.0e3, -1.0e3, 5.0e2]);
+    let w = omega_rad_s();
+    u.copy_from_slice(&[0.5 * w, -1.0 * w, 2.0 * w, 1e-3, -2e-3, 5e-4]);
+    let y0 = system.join::<19>(&orbit.state0, &q, &u).unwrap();
+    let t1 = 0.25 * orbit.period * t_star_s();
+    let sol = propagate::<RigidBody, 7, 6, 1, 19, 380>(&system, 0.0, &y0, t1, &tight()).unwrap();
+    assert!((sol.y - fly(&system, &y0, t1)).amax() < 1e-6);
+    let mut fd = SMatrix::<f64, 19, 19>::zeros();
+    for j in 0..19 {
+        let h = 1e-6 * slot_scale(j);
+        let (mut yp, mut ym) = (y0, y0);
+        yp[j] += h;
+        ym[j] -= h;
+        fd.set_column(
+            j,
+            &((fly(&system, &yp, t1) - fly(&system, &ym, t1)) / (2.0 * h)),
+        );
+    }
+    let err = scaled_error(&sol.stm, &fd);
+    println!("coupled STM vs central differences: {err:.2e} of the largest scaled entry");
+    assert!(err < 1e-7, "STM error {err:e}");
+    // The blocks the test is sensitive to are not negligible: d attitude / d reference and
+    // d attitude / d translation.
+    let scaled =
+        SMatrix::<f64, 19, 19>::from_fn(|i, j| sol.stm[(i, j)] * slot_scale(j) / slot_scale(i));
+    let block = |rows: [usize; 2], cols: [usize; 2]| {
+        let mut m = 0.0f64;
+        for i in rows[0]..rows[1] {
+            for j in cols[0]..cols[1] {
+                m = m.max(scaled[(i, j)].abs());
+            }
+        }
+        m / scaled.amax()
+    };
+    for rows in [[6, 10], [13, 16]] {
+        let (r, t) = (block(rows, [0, 6]), block(rows, [10, 13]));
+        println!("attitude rows {rows:?}: reference columns {r:.1e}, translation columns {t:.1e}");
+    }
+    for rows in [[6, 10], [13, 16]] {
+        assert!(block(rows, [0, 6]) > 1e-1 && block(rows, [10, 13]) > 1e-1);
+    }
+}
+
+/// One period of the Az = 5000 km halo: the coupled monodromy's reference block is the CR3BP
+/// monodromy of `cr3bp::orbit` (nondimensional, computed in nondimensional time by its own
+/// variational equations), the reference rows do not feel the spacecraft, and the halo's
+/// largest multiplier is among the coupled multipliers.
+///
+/// Tolerance 1e-8 of the largest entry: both are integrated at rtol ~1e-13 over a period in
+/// which perturbations grow by ~1e3, so each is good to ~1e-10 of the largest entry.
+#[test]
+fn reference_block_of_the_coupled_monodromy_is_the_cr3bp_monodromy() {
+    let (system, orbit) = halo_system(5000.0);
+    let mut q = SVector::<f64, 7>::zeros();
+    q[3] = 1.0;
+    let u = SVector::<f64, 6>::zeros();
+    let y0 = system.join::<19>(&orbit.state0, &q, &u).unwrap();
+    let m =
+        monodromy::<RigidBody, 7, 6, 1, 19, 380>(&system, &y0, orbit.period * t_star_s(), &tight())
+            .unwrap();
+    let phi = m.solution.stm;
+    let reference = phi.fixed_view::<6, 6>(0, 0).into_owned();
+    let err = (reference - orbit.monodromy).amax() / orbit.monodromy.amax();
+    println!("reference block vs CR3BP monodromy: {err:.2e} of the largest entry");
+    assert!(err < 1e-8, "monodromy error {err:e}");
+    assert_eq!(phi.fixed_view::<6, 13>(0, 6).amax(), 0.0);
+    let halo_max = orbit.eigenvalues[0];
+    let coupled_max = m.eigenvalues[0];
+    println!("largest multiplier: halo {halo_max}, coupled {coupled_max}");
+    assert!((halo_max - coupled_max).norm() < 1e-9 * halo_max.norm());
+}
+
+/// c2 = (1 - mu)/d^3 + mu/r^3 at a collinear point (nondimensional).
+fn c2(point: LibrationPoint) -> f64 {
+    let x = point.position(&Cr3bp::default())[0];
+    (1.0 - MU) / (x + MU).abs().powi(3) + MU / (x - 1.0 + MU).abs().powi(3)
+}
+
+/// The linearized attitude equations of a rigid body at rest at a collinear point, principal
+/// axes along a, derived by hand, in (theta1, theta2, theta3, omega1, omega2, omega3) with
+/// theta the small rotation of b from a (C_ab = 1 + [theta x]) and omega = omega^{ab} (SI).
+///
+/// Derivation. omega^{nb} = omega + C_ba Omega a3 = (w1 - Omega th2, w2 + Omega th1,
+/// Omega + w3). Both primaries lie on the a1 axis, so the gravity-gradient torque
+/// sum_P 3 GM_P/R_P^3 (R^ x I R^) is 3 c2 Omega^2 (a1 x I a1) with a1 = C_ba e1 =
+/// (1, -th3, th2) in b: to first order (0, (I1 - I3) th2, (I1 - I2) th3) times 3 c2 Omega^2
+/// (GM/L*^3 = Omega^2; the centrifugal part of the CR3BP Hessian, U = diag(1 + 2c2, 1 - c2,
+/// -c2), is not a torque: it is the omega^{nb} x I omega^{nb} term). Euler's equations
+/// I W' + W x I W = M, linearized with theta' = omega, k1 = (I3 - I2)/I1, k2 = (I3 - I1)/I2:
+///   w1' = (1 - k1) Omega w2 - k1 Omega^2 th1
+///   w2' = (k2 - 1) Omega w1 - (1 + 3 c2) k2 Omega^2 th2
+///   w3' = -3 c2 Omega^2 (I2 - I1)/I3 th3
+/// (the circular-orbit roll-yaw and pitch equations with the Kepler factor 3 n^2 replaced by
+/// 3 c2 Omega^2).
+fn analytic_attitude(i: [f64; 3], c2: f64) -> DMatrix<f64> {
+    let w = omega_rad_s();
+    let (k1, k2) = ((i[2] - i[1]) / i[0], (i[2] - i[0]) / i[1]);
+    let mut a = DMatrix::zeros(6, 6);
+    for k in 0..3 {
+        a[(k, 3 + k)] = 1.0;
+    }
+    a[(3, 4)] = (1.0 - k1) * w;
+    a[(3, 0)] = -k1 * w * w;
+    a[(4, 3)] = (k2 - 1.0) * w;
+    a[(4, 1)] = -(1.0 + 3.0 * c2) * k2 * w * w;
+    a[(5, 2)] = -3.0 * c2 * w * w * (i[1] - i[0]) / i[2];
+    a
+}
+
+fn linearized(i: [f64; 3], point: LibrationPoint) -> Linearization {
+    let system = CoupledSystem::new(
+        body(i),
+        Environment::default(),
+        ReferenceSource::Integrated(Dynamics::natural(Cr3bp::default())),
+    )
+    .unwrap();
+    let mut q = SVector::<f64, 7>::zeros();
+    q[3] = 1.0;
+    linearize(&system, point, &q, &SVector::zeros()).unwrap()
+}
+
+/// Tolerance 1e-9 of the largest entry: both matrices are a few hundred roundings from exact;
+/// the Moon's gravity gradient alone (c2 without the Earth's 1.6 of 5.1) or a sign slip in a
+/// gyroscopic term is off by 1e-1 or more.
+#[test]
+fn equilibrium_linearization_matches_the_analytic_attitude_equations() {
+    let bodies = [
+        V1,
+        [10.0, 12.0, 20.0],
+        [20.0, 12.0, 10.0],
+        [12.0, 20.0, 10.0],
+        [5.0, 8.0, 11.0],
+    ];
+    for point in [LibrationPoint::L1, LibrationPoint::L2] {
+        for i in bodies {
+            let lin = linearized(i, point);
+            // Compared in (theta, omega t*), where every entry is of order one.
+            let ts = t_star_s();
+            let nd = |m: &DMatrix<f64>| {
+                let unit = |k: usize| if k < 3 { 1.0 } else { 1.0 / ts };
+                DMatrix::from_fn(6, 6, |r, c| m[(r, c)] * unit(c) / unit(r) * ts)
+            };
+            let model = nd(&lin.attitude());
+            let analytic = nd(&analytic_attitude(i, c2(point)));
+            let err = (&model - &analytic).amax() / analytic.amax();
+            println!("{point} {i:?}: attitude block vs analytic {err:.1e}");
+            assert!(err < 1e-9, "{point} {i:?}: {err:e}\n{model}\n{analytic}");
+            // B: a torque accelerates omega by I^-1 (body axes).
+            for k in 0..3 {
+                let b = lin.b[(7 + k, 3 + k)];
+                assert!((b - 1.0 / i[k]).abs() < 1e-12 / i[k], "B torque {k}: {b}");
+            }
+        }
+    }
+}
+
+/// The whole reduced linearization's spectrum is the attitude's plus the translation's, and
+/// the translation's is the CR3BP's about the point (`cr3bp::linear`): +-lambda, +-i omega_p,
+/// +-i omega_v, over t*.
+#[test]
+fn translation_modes_of_the_equilibrium_are_the_libration_point_modes() {
+    for point in [LibrationPoint::L1, LibrationPoint::L2] {
+        let lin = linearized(V1, point);
+        let modes = LinearModes::new(&Cr3bp::default(), point).unwrap();
+        let ts = t_star_s();
+        let all = lin.spectrum().unwrap();
+        let attitude = lin.attitude_spectrum().unwrap();
+        let expected = [modes.lambda, modes.omega_p, modes.omega_v].map(|v| v / ts);
+        for v in expected {
+            let found = all
+                .eigenvalues
+                .iter()
+                .any(|e| (e.norm() - v).abs() < 1e-8 * v);
+            assert!(
+                found,
+                "{point}: |eigenvalue| {v:e} missing from {:?}",
+                all.eigenvalues
+            );
+        }
+        assert_eq!(all.eigenvalues.len(), 12);
+        assert_eq!(attitude.eigenvalues.len(), 6);
+        assert!((all.max_real - modes.lambda / ts).abs() < 1e-8 * modes.lambda / ts);
+    }
+}
+
+/// Pitch and roll-yaw stability from the model over a grid of inertia ratios at L1 and L2,
+/// against the analytic conditions of the equations above: pitch stable iff k2 > k1; roll-yaw
+/// iff with B = 1 + 3 c2 k2 + k1 k2 and C = (1 + 3 c2) k1 k2: B > 0, C > 0, B^2 > 4C (the
+/// characteristic polynomial s^4 + B s^2 + C, s in units of Omega). Cells within 1e-6 of a
+/// boundary are skipped.
+#[test]
+fn stability_over_the_inertia_ratio_plane_matches_the_analytic_conditions() {
+    let n = 11;
+    for point in [LibrationPoint::L1, LibrationPoint::L2] {
+        let c = c2(point);
+        let (mut checked, mut stable) = (0, 0);
+        for a in 0..n {
+            for b in 0..n {
+                let k1 = -0.95 + 1.9 * a as f64 / (n - 1) as f64;
+                let k2 = -0.93 + 1.9 * b as f64 / (n - 1) as f64;
+                let i = inertias_from_ratios(k1, k2, 10.0).unwrap();
+                let modes = AttitudeModes::of(&linearized(i, point)).unwrap();
+                let bb = 1.0 + 3.0 * c * k2 + k1 * k2;
+                let cc = (1.0 + 3.0 * c) * k1 * k2;
+                let margins = [k2 - k1, bb, cc, bb * bb - 4.0 * cc];
+                if margins.iter().any(|m| m.abs() < 1e-6) {
+                    continue;
+                }
+                let pitch = k2 > k1;
+                let roll_yaw = bb > 0.0 && cc > 0.0 && bb * bb > 4.0 * cc;
+                assert_eq!(modes.pitch.stable, pitch, "{point} pitch at ({k1}, {k2})");
+                assert_eq!(
+                    modes.roll_yaw.stable, roll_yaw,
+                    "{point} roll-yaw at ({k1}, {k2})"
+                );
+                assert_eq!(modes.all.stable, pitch && roll_yaw);
+                checked += 1;
+                stable += usize::from(pitch && roll_yaw);
+            }
+        }
+        assert!(checked > 100 && stable > 10 && stable < checked - 10);
+    }
+}
+
+/// The periodic attitude motion about the Az = 500 km halo, checked without the shooting's own
+/// machinery: integrated plainly over one period it repeats (attitude to 1e-8 rad, rates to
+/// 1e-8 Omega, the shooting converging to 1e-9 at rtol 1e-12); its multipliers come in
+/// reciprocal pairs with product 1 (the attitude flow is Hamiltonian, periodic coordinates);
+/// the largest is the growth of a small perturbation along its eigenvector over one period
+/// (plain integration, 1e-4 relative: the perturbation is 1e-7, so the second-order terms are
+/// ~1e-6 of the first-order ones, and the integration's noise is ~1e-13/1e-7; measured 4e-6).
+#[test]
+fn periodic_attitude_repeats_and_its_multipliers_are_those_of_the_flow() {
+    let (system, orbit) = halo_system(500.0);
+    let mut q = SVector::<f64, 7>::zeros();
+    q[3] = 1.0;
+    let u = SVector::<f64, 6>::zeros();
+    let opts = ShootingOptions::default();
+    let sol =
+        periodic_attitude::<RigidBody, 7, 6, 1, 19, 380>(&system, &orbit, (&q, &u), &opts).unwrap();
+    let t1 = sol.period_s;
+    let y0 = system.join::<19>(&orbit.state0, &sol.q, &sol.u).unwrap();
+    let y1 = fly(&system, &y0, t1);
+    let w = omega_rad_s();
+    let (e0, e1) = (y0.fixed_rows::<4>(6), y1.fixed_rows::<4>(6));
+    let attitude_error = 2.0 * (e1 - e0).norm().min((e1 + e0).norm());
+    let rate_error = (y1.fixed_rows::<3>(13) - y0.fixed_rows::<3>(13)).amax() / w;
+    println!(
+        "Az 500: {} iterations, attitude closes to {attitude_error:.1e} rad, rates to {rate_error:.1e} Omega; multipliers {:?}",
+        sol.iterations, sol.multipliers
+    );
+    assert!(attitude_error < 1e-8 && rate_error < 1e-8);
+    assert_eq!(sol.multipliers.len(), 6);
+    let product: kane_runtime::nalgebra::Complex<f64> = sol.multipliers.iter().product();
+    assert!((product.re - 1.0).abs() < 1e-8 && product.im.abs() < 1e-8);
+    for m in &sol.multipliers {
+        let inverse = sol
+            .multipliers
+            .iter()
+            .any(|n| (m * n - 1.0).norm() < 1e-7 || (m * n.conj() - 1.0).norm() < 1e-7);
+        assert!(inverse, "multiplier {m} has no reciprocal partner");
+    }
+    // The dominant (real) multiplier against a perturbed plain integration, in the chart
+    // scaled to (theta, omega t*).
+    let lead = sol.multipliers[0];
+    assert!(lead.im.abs() < 1e-9 && lead.norm() > 1.0);
+    let ts = t_star_s();
+    let scale = |k: usize| if k < 3 { 1.0 } else { ts };
+    let m = DMatrix::from_fn(6, 6, |i, j| sol.monodromy[(i, j)] * scale(i) / scale(j));
+    let shifted = &m - DMatrix::identity(6, 6) * lead.re;
+    let svd = shifted.svd(true, true);
+    let smallest = svd.singular_values.imin();
+    let v = svd.v_t.unwrap().row(smallest).transpose();
+    let h = 1e-7;
+    let e0 = [sol.q[0], sol.q[1], sol.q[2], sol.q[3]];
+    let e = kane_runtime::stability::equilibrium::chart_basis(&e0);
+    let mut yp = y0;
+    for r in 0..4 {
+        yp[6 + r] += h * (0..3).map(|k| e[(r, k)] * v[k]).sum::<f64>();
+    }
+    for k in 0..3 {
+        yp[13 + k] += h * v[3 + k] / ts;
+    }
+    let d = fly(&system, &yp, t1) - y1;
+    let e1 = [y1[6], y1[7], y1[8], y1[9]];
+    let sign = if (0..4).map(|k| e0[k] * e1[k]).sum::<f64>() < 0.0 {
+        -1.0
+    } else {
+        1.0
+    };
+    let grown = DMatrix::from_fn(6, 1, |k, _| {
+        if k < 3 {
+            sign * 4.0 * (0..4).map(|r| e[(r, k)] * d[6 + r]).sum::<f64>()
+        } else {
+            d[13 + k - 3] * ts
+        }
+    });
+    let predicted = &v * (h * lead.re);
+    let rel = (&grown - &predicted).norm() / predicted.norm();
+    println!("dominant multiplier {lead}: perturbation growth matches to {rel:.1e}");
+    assert!(rel < 1e-4, "growth {rel:e}");
+}
