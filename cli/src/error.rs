@@ -96,6 +96,9 @@ pub enum Error {
     /// The coupled simulation failed.
     #[error(transparent)]
     Coupled(#[from] CoupledError),
+    /// A stability analysis failed.
+    #[error(transparent)]
+    Stability(#[from] kane_runtime::stability::StabilityError),
     /// A bad argument value that clap cannot check by itself.
     #[error("{0}")]
     Argument(String),

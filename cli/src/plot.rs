@@ -5,7 +5,8 @@
 //!   each orbit, colored by the family parameter);
 //! - [`plot_series`] and [`plot_stacked`]: time histories like the paper's Figs. 5-7 (angles
 //!   against revolutions, solid and dashed lines), in one panel or several sharing the x axis;
-//! - [`plot_orbit_projections`]: x-y, x-z and y-z projections of tracks in km (Fig. 12).
+//! - [`plot_orbit_projections`]: x-y, x-z and y-z projections of tracks in km (Fig. 12);
+//! - [`region_map_png`]: a plane of cells colored by region (the inertia-ratio stability map).
 
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
@@ -892,4 +893,125 @@ mod tests {
         assert!(stroke_pieces(&[], &pixel, None).is_empty());
         assert!(stroke_pieces(&[(0.0, 0.0), (0.01, 0.0)], &pixel, None).is_empty());
     }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Region maps.
+
+/// One cell of a region map: its centre and the index of its region.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MapCell {
+    /// Abscissa of the cell's centre.
+    pub x: f64,
+    /// Ordinate of the cell's centre.
+    pub y: f64,
+    /// Index into the map's region labels.
+    pub region: usize,
+}
+
+/// Region colors: light green, orange, blue, grey, then the palette.
+const REGION_COLORS: [RGBColor; 4] = [
+    RGBColor(150, 215, 140),
+    RGBColor(250, 190, 110),
+    RGBColor(140, 180, 230),
+    RGBColor(200, 200, 200),
+];
+
+/// Draw a map of `n` x `n` square cells over [-1, 1]^2 colored by region (in the style of the
+/// DeBra-Delp diagram), the diagonal y = x dashed, `markers` as labelled black dots, and a
+/// legend of `regions` at the right, into the PNG `path` (900 x 700).
+pub fn region_map_png(
+    path: &Path,
+    title: &str,
+    axes: (&str, &str),
+    n: usize,
+    cells: &[MapCell],
+    regions: &[&str],
+    markers: &[(f64, f64, &str)],
+) -> Result<(), PlotError> {
+    if cells.is_empty() || n == 0 {
+        return Err(PlotError::Empty);
+    }
+    if let Some(c) = cells.iter().find(|c| c.region >= regions.len()) {
+        return Err(PlotError::Input(format!(
+            "a map cell has region {} of {}",
+            c.region,
+            regions.len()
+        )));
+    }
+    register()?;
+    let err = |e: String| PlotError::Draw {
+        path: path.display().to_string(),
+        message: e,
+    };
+    let region_color = |k: usize| {
+        REGION_COLORS
+            .get(k)
+            .copied()
+            .unwrap_or(PALETTE[k % PALETTE.len()])
+    };
+    let root = BitMapBackend::new(path, (900, 700)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+    let root = titled(&root, title, 22).map_err(err)?;
+    let (plot, legend) = root.split_horizontally(680);
+    let mut chart = ChartBuilder::on(&plot)
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(60)
+        .build_cartesian_2d(-1.0..1.0, -1.0..1.0)
+        .map_err(|e| err(e.to_string()))?;
+    let half = 1.0 / n as f64;
+    chart
+        .draw_series(cells.iter().map(|c| {
+            Rectangle::new(
+                [(c.x - half, c.y - half), (c.x + half, c.y + half)],
+                region_color(c.region).filled(),
+            )
+        }))
+        .map_err(|e| err(e.to_string()))?;
+    chart
+        .configure_mesh()
+        .x_desc(axes.0)
+        .y_desc(axes.1)
+        .x_labels(9)
+        .y_labels(9)
+        .disable_mesh()
+        .label_style(("sans-serif", 15))
+        .draw()
+        .map_err(|e| err(e.to_string()))?;
+    chart
+        .draw_series(std::iter::once(DashedPathElement::new(
+            vec![(-1.0, -1.0), (1.0, 1.0)],
+            DASH.0,
+            DASH.1,
+            BLACK.stroke_width(1),
+        )))
+        .map_err(|e| err(e.to_string()))?;
+    for &(x, y, label) in markers {
+        chart
+            .draw_series(std::iter::once(Circle::new((x, y), 5, BLACK.filled())))
+            .map_err(|e| err(e.to_string()))?;
+        chart
+            .draw_series(std::iter::once(Text::new(
+                label.to_string(),
+                (x + 0.03, y + 0.03),
+                ("sans-serif", 15).into_font(),
+            )))
+            .map_err(|e| err(e.to_string()))?;
+    }
+    let font = ("sans-serif", 15).into_font();
+    for (k, label) in regions.iter().enumerate() {
+        let y = 60 + 30 * k as i32;
+        legend
+            .draw(&Rectangle::new(
+                [(10, y - 8), (32, y + 8)],
+                region_color(k).filled(),
+            ))
+            .map_err(|e| err(e.to_string()))?;
+        legend
+            .draw(&Text::new(label.to_string(), (40, y - 8), font.clone()))
+            .map_err(|e| err(e.to_string()))?;
+    }
+    root.present().map_err(|e| err(e.to_string()))?;
+    Ok(())
 }

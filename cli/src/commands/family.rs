@@ -111,7 +111,13 @@ impl FromStr for SizeRange {
 }
 
 impl SizeRange {
-    fn targets(&self, n: usize) -> Vec<f64> {
+    /// The upper end B.
+    pub(crate) fn hi(&self) -> f64 {
+        self.hi
+    }
+
+    /// `n` sizes evenly spaced from A to B (A alone for n = 1).
+    pub(crate) fn targets(&self, n: usize) -> Vec<f64> {
         if n == 1 {
             return vec![self.lo];
         }
@@ -193,36 +199,8 @@ pub fn run(cmd: FamilyCommand) -> Result<(), Error> {
         FamilyCommand::Lyapunov { output, ay_km, .. } => (output, ay_km),
         FamilyCommand::Sail { output, ac, .. } => (output, ac),
     };
-    let members = output.members;
-    if !(1..=MAX_MEMBERS).contains(&members) {
-        return Err(Error::Argument(format!(
-            "--members must be between 1 and {MAX_MEMBERS}, got {members}"
-        )));
-    }
-    if members == 1 && range.hi > range.lo {
-        return Err(Error::Argument(
-            "--members 1 with a range A..B (A < B) gives no family: give at least 2 members, or the range A..A for one orbit".into(),
-        ));
-    }
-    if let (Some(csv), Some(png)) = (&output.csv, &output.plot) {
-        if same_file(csv, png) {
-            return Err(Error::Argument(format!(
-                "--csv and --plot name the same file {}: give two different files",
-                csv.display()
-            )));
-        }
-    }
-    // Every output is checked before the computation.
-    let csv_target = output
-        .csv
-        .as_deref()
-        .map(|p| FileTarget::prepare(p, "--csv", None))
-        .transpose()?;
-    let plot_target = output
-        .plot
-        .as_deref()
-        .map(|p| FileTarget::prepare(p, "--plot", Some("png")))
-        .transpose()?;
+    check_members(output.members, range)?;
+    let (csv_target, plot_target) = prepare_outputs(output.csv.as_deref(), output.plot.as_deref())?;
     let to_stdout = output.csv.is_none() && output.plot.is_none();
     crate::interrupt::catch();
     let spinner = ProgressBar::new_spinner().with_message("continuing the family");
@@ -289,6 +267,44 @@ pub fn run(cmd: FamilyCommand) -> Result<(), Error> {
         )));
     }
     Ok(())
+}
+
+/// `members` must be from 1 to [`MAX_MEMBERS`], and 1 only for a range A..A.
+pub(crate) fn check_members(members: usize, range: &SizeRange) -> Result<(), Error> {
+    if !(1..=MAX_MEMBERS).contains(&members) {
+        return Err(Error::Argument(format!(
+            "--members must be between 1 and {MAX_MEMBERS}, got {members}"
+        )));
+    }
+    if members == 1 && range.hi > range.lo {
+        return Err(Error::Argument(
+            "--members 1 with a range A..B (A < B) gives no family: give at least 2 members, or the range A..A for one orbit".into(),
+        ));
+    }
+    Ok(())
+}
+
+/// The `--csv` and `--plot` files, checked before any computation (different files, their
+/// directories writable, the plot a `.png`).
+pub(crate) fn prepare_outputs(
+    csv: Option<&Path>,
+    plot: Option<&Path>,
+) -> Result<(Option<FileTarget>, Option<FileTarget>), Error> {
+    if let (Some(csv), Some(png)) = (csv, plot) {
+        if same_file(csv, png) {
+            return Err(Error::Argument(format!(
+                "--csv and --plot name the same file {}: give two different files",
+                csv.display()
+            )));
+        }
+    }
+    let csv_target = csv
+        .map(|p| FileTarget::prepare(p, "--csv", None))
+        .transpose()?;
+    let plot_target = plot
+        .map(|p| FileTarget::prepare(p, "--plot", Some("png")))
+        .transpose()?;
+    Ok((csv_target, plot_target))
 }
 
 fn family_csv(orbits: &[(f64, PeriodicOrbit)], label: &str) -> String {

@@ -6,6 +6,7 @@ pub mod family;
 pub mod orbit;
 pub mod paper;
 pub mod run;
+pub mod stability;
 pub mod sweep;
 
 use std::process::ExitCode;
@@ -62,6 +63,13 @@ enum Command {
         after_help = "Example:\n  kane family halo --point L1 --az-km 500..70000 --members 60 --csv f.csv --plot f.png"
     )]
     Family(family::FamilyCommand),
+    /// Attitude stability: linearized equilibria at a collinear point, the inertia-ratio map,
+    /// periodic orbit-attitude solutions along a halo family and their Floquet multipliers.
+    #[command(
+        subcommand,
+        after_help = "Examples:\n  kane stability equilibrium --point L1 --json\n  kane stability map --point L2 --cells 200 --plot map.png\n  kane stability family --point L1 --az-km 500..70000 --members 50 --csv f.csv --plot f.png"
+    )]
+    Stability(stability::StabilityCommand),
 }
 
 /// The `kane` program for the paper's models and `models`: parses the command line, runs the
@@ -93,5 +101,6 @@ fn execute(registry: &Registry, command: Command) -> Result<(), Error> {
         Command::Paper(args) => paper::run(registry, args),
         Command::Orbit(cmd) => orbit::run(cmd),
         Command::Family(cmd) => family::run(cmd),
+        Command::Stability(cmd) => stability::run(cmd),
     }
 }

@@ -180,6 +180,9 @@ pub fn propagate<
     })
 }
 
+/// Diagonal shifts tried, in units of the largest entry.
+const SHIFTS: [f64; 4] = [1.0, -1.0, 0.618_033_988_749_895, 2.718_281_828_459_045];
+
 /// Iterations of the Schur decomposition per row of the matrix before it is given up.
 const SCHUR_ITERATIONS_PER_ROW: usize = 200;
 
@@ -199,15 +202,23 @@ pub fn eigenvalues_by_modulus(m: DMatrix<f64>) -> Result<Vec<Complex<f64>>, Stab
     }
     let mut m = m;
     balance_parlett_reinsch(&mut m);
-    let shift = m.amax();
-    let shifted = m + DMatrix::identity(n, n) * shift;
-    let schur = Schur::try_new(shifted, f64::EPSILON, SCHUR_ITERATIONS_PER_ROW * n)
-        .ok_or(StabilityError::Eigenvalues(n))?;
-    let mut e: Vec<Complex<f64>> = schur
-        .complex_eigenvalues()
+    let scale = m.amax();
+    // nalgebra's Francis iteration has no exceptional shifts, so an unlucky matrix can cycle;
+    // another diagonal shift changes the iteration and is tried before giving up.
+    let mut e = SHIFTS
         .iter()
-        .map(|z| z - shift)
-        .collect();
+        .find_map(|&c| {
+            let shift = c * scale;
+            let shifted = &m + DMatrix::identity(n, n) * shift;
+            Schur::try_new(shifted, f64::EPSILON, SCHUR_ITERATIONS_PER_ROW * n).map(|schur| {
+                schur
+                    .complex_eigenvalues()
+                    .iter()
+                    .map(|z| z - shift)
+                    .collect::<Vec<Complex<f64>>>()
+            })
+        })
+        .ok_or(StabilityError::Eigenvalues(n))?;
     e.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
     Ok(e)
 }

@@ -1,0 +1,486 @@
+//! `kane stability`: the attitude stability of a rigid body (the paper's V.I body by default)
+//! at rest at a collinear point, over the inertia-ratio plane, and along periodic
+//! orbit-attitude solutions of a halo family (runtime `stability`).
+
+use super::family::{check_members, prepare_outputs, SizeRange};
+use super::orbit::{bounded, MAX_AMPLITUDE_KM};
+use crate::error::Error;
+use crate::output::stdout;
+use crate::plot::{plot_series, region_map_png, MapCell, Series};
+use clap::Subcommand;
+use indicatif::{ProgressBar, ProgressStyle};
+use kane_models::RigidBody;
+use kane_runtime::constants::omega_rad_s;
+use kane_runtime::coupled::{CoupledSystem, ReferenceSource};
+use kane_runtime::cr3bp::{Branch, Cr3bp, Dynamics, LibrationPoint};
+use kane_runtime::loads::Environment;
+use kane_runtime::nalgebra::{Complex, DMatrix, SVector};
+use kane_runtime::stability::equilibrium::{linearize, Linearization, Spectrum};
+use kane_runtime::stability::family::{attitude_family, FamilyMember};
+use kane_runtime::stability::map::{ratios_from_inertias, stability_map, AttitudeModes};
+use kane_runtime::stability::periodic::ShootingOptions;
+use kane_runtime::stability::StabilityError;
+use serde_json::{json, Value};
+use std::fmt::Write as _;
+use std::path::PathBuf;
+use std::str::FromStr;
+use std::time::Instant;
+
+/// The V.I body's principal inertias (kg m^2).
+const V1_INERTIA: &str = "7.083,11.333,12.417";
+/// The body's mass (kg; the attitude does not depend on it).
+const MASS_KG: f64 = 100.0;
+/// Most cells per side of the map.
+const MAX_CELLS: usize = 400;
+/// Most reference periods the attitude may take to repeat.
+const MAX_PERIODS: usize = 20;
+
+/// Which analysis.
+#[derive(Subcommand)]
+pub enum StabilityCommand {
+    /// The linearized attitude of a rigid body at rest at a collinear point, principal axes
+    /// along a (b1 toward the Moon along the Earth-Moon line, b3 along the orbit normal).
+    #[command(
+        after_help = "Example:\n  kane stability equilibrium --point L1 --inertia 7.083,11.333,12.417 --json"
+    )]
+    Equilibrium {
+        /// Libration point (L1, L2 or L3).
+        #[arg(long)]
+        point: LibrationPoint,
+        /// Principal inertias I1,I2,I3 (kg m^2) along b1, b2, b3.
+        #[arg(long, default_value = V1_INERTIA)]
+        inertia: Inertia,
+        /// Print one JSON object (with A and B) instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// The same over the plane of inertia ratios k1 = (I3-I2)/I1, k2 = (I3-I1)/I2 (CSV, PNG).
+    #[command(
+        after_help = "Example:\n  kane stability map --point L1 --cells 200 --csv map_l1.csv --plot map_l1.png"
+    )]
+    Map {
+        /// Libration point (L1, L2 or L3).
+        #[arg(long)]
+        point: LibrationPoint,
+        /// Cells per side of the (-1, 1)^2 square (1 to 400).
+        #[arg(long, default_value_t = 100)]
+        cells: usize,
+        /// A body to mark on the map, I1,I2,I3 (kg m^2).
+        #[arg(long, default_value = V1_INERTIA)]
+        inertia: Inertia,
+        /// CSV file to write (stdout when neither --csv nor --plot is given).
+        #[arg(long)]
+        csv: Option<PathBuf>,
+        /// PNG file to draw.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+    },
+    /// Periodic attitude motions that repeat with the halo orbits from A to B km, and their
+    /// Floquet multipliers (CSV, PNG of the stability index against Az).
+    #[command(
+        after_help = "Example:\n  kane stability family --point L1 --az-km 500..70000 --members 50 \\\n      --csv attitude_l1.csv --plot attitude_l1.png"
+    )]
+    Family {
+        /// Libration point (L1, L2 or L3).
+        #[arg(long, default_value = "L1")]
+        point: LibrationPoint,
+        /// Branch: northern or southern.
+        #[arg(long, default_value = "northern")]
+        branch: Branch,
+        /// Range of Az in km, as A..B.
+        #[arg(long, allow_hyphen_values = true)]
+        az_km: SizeRange,
+        /// Number of members, evenly spaced in Az (1 to 1000; 1 only for A..A).
+        #[arg(long, default_value_t = 50)]
+        members: usize,
+        /// Reference periods after which the attitude repeats (1 to 20).
+        #[arg(long, default_value_t = 1)]
+        periods: usize,
+        /// Principal inertias I1,I2,I3 (kg m^2).
+        #[arg(long, default_value = V1_INERTIA)]
+        inertia: Inertia,
+        /// CSV file to write (stdout when neither --csv nor --plot is given).
+        #[arg(long)]
+        csv: Option<PathBuf>,
+        /// PNG file to draw.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+    },
+}
+
+/// Principal inertias I1,I2,I3 (kg m^2): positive, finite, and a triangle (each at most the sum
+/// of the other two, 1e-12 relative slack).
+#[derive(Debug, Clone, Copy)]
+pub struct Inertia([f64; 3]);
+
+impl FromStr for Inertia {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let v: Vec<f64> = s
+            .split(',')
+            .map(|p| {
+                p.trim()
+                    .parse::<f64>()
+                    .map_err(|_| format!("`{p}` in `{s}` is not a number"))
+            })
+            .collect::<Result<_, _>>()?;
+        let [a, b, c] = v[..] else {
+            return Err(format!("`{s}` must be three inertias I1,I2,I3"));
+        };
+        if ![a, b, c].iter().all(|x| x.is_finite() && *x > 0.0) {
+            return Err(format!("inertias `{s}` must be positive finite numbers"));
+        }
+        let tri = |x: f64, y: f64, z: f64| x <= (y + z) * (1.0 + 1e-12);
+        if !(tri(a, b, c) && tri(b, c, a) && tri(c, a, b)) {
+            return Err(format!(
+                "inertias `{s}` violate the triangle inequality (each at most the sum of the other two)"
+            ));
+        }
+        Ok(Inertia([a, b, c]))
+    }
+}
+
+fn body(i: [f64; 3]) -> RigidBody {
+    RigidBody {
+        omega: omega_rad_s(),
+        m: MASS_KG,
+        i1: i[0],
+        i2: i[1],
+        i3: i[2],
+    }
+}
+
+/// The body with inertias `i` linearized at rest at `point`, aligned with a.
+fn linearized(i: [f64; 3], point: LibrationPoint) -> Result<Linearization, StabilityError> {
+    let system = CoupledSystem::new(
+        body(i),
+        Environment::default(),
+        ReferenceSource::Integrated(Dynamics::natural(Cr3bp::default())),
+    )?;
+    let mut q = SVector::<f64, 7>::zeros();
+    q[3] = 1.0;
+    linearize(&system, point, &q, &SVector::zeros())
+}
+
+fn collinear(point: LibrationPoint) -> Result<(), Error> {
+    if point.is_collinear() {
+        Ok(())
+    } else {
+        Err(StabilityError::NotCollinear(point).into())
+    }
+}
+
+fn complex_json(e: &[Complex<f64>]) -> Value {
+    Value::from(e.iter().map(|z| json!([z.re, z.im])).collect::<Vec<_>>())
+}
+
+fn rows(m: &DMatrix<f64>) -> Value {
+    Value::from(
+        (0..m.nrows())
+            .map(|r| Value::from(m.row(r).iter().copied().collect::<Vec<f64>>()))
+            .collect::<Vec<_>>(),
+    )
+}
+
+fn spectrum_json(s: &Spectrum) -> Value {
+    json!({"stable": s.stable, "max_real_per_s": s.max_real, "eigenvalues_per_s": complex_json(&s.eigenvalues)})
+}
+
+fn yes(b: bool) -> &'static str {
+    if b {
+        "stable"
+    } else {
+        "unstable"
+    }
+}
+
+fn equilibrium(point: LibrationPoint, inertia: [f64; 3], as_json: bool) -> Result<(), Error> {
+    collinear(point)?;
+    let lin = linearized(inertia, point)?;
+    let modes = AttitudeModes::of(&lin)?;
+    let (k1, k2) = ratios_from_inertias(inertia);
+    if as_json {
+        let v = json!({
+            "point": point.to_string(),
+            "inertia_kg_m2": inertia,
+            "k1": k1,
+            "k2": k2,
+            "stable": modes.all.stable,
+            "pitch": spectrum_json(&modes.pitch),
+            "roll_yaw": spectrum_json(&modes.roll_yaw),
+            "attitude": spectrum_json(&modes.all),
+            "state": {"q": lin.q, "u": lin.u},
+            "a": rows(&lin.a),
+            "b": rows(&lin.b),
+        });
+        return stdout(&format!("{v}\n"));
+    }
+    let w = omega_rad_s();
+    let mut out = format!(
+        "rigid body I = ({}, {}, {}) kg m^2 at rest at {point}, principal axes along a\nk1 = (I3-I2)/I1 = {k1:.6}, k2 = (I3-I1)/I2 = {k2:.6}\n",
+        inertia[0], inertia[1], inertia[2]
+    );
+    for (name, s) in [("pitch", &modes.pitch), ("roll-yaw", &modes.roll_yaw)] {
+        let _ = writeln!(out, "{name}: {}", yes(s.stable));
+        for e in &s.eigenvalues {
+            let _ = writeln!(
+                out,
+                "  {:+.6e} {:+.6e}i 1/s  ({:+.6} {:+.6}i Omega)",
+                e.re,
+                e.im,
+                e.re / w,
+                e.im / w
+            );
+        }
+    }
+    let _ = writeln!(out, "attitude: {}", yes(modes.all.stable));
+    stdout(&out)
+}
+
+/// The regions of the map, by index.
+const REGIONS: [&str; 4] = [
+    "stable",
+    "pitch unstable",
+    "roll-yaw unstable",
+    "both unstable",
+];
+
+fn region(m: &AttitudeModes) -> usize {
+    match (m.pitch.stable, m.roll_yaw.stable) {
+        (true, true) => 0,
+        (false, true) => 1,
+        (true, false) => 2,
+        (false, false) => 3,
+    }
+}
+
+fn map(
+    point: LibrationPoint,
+    cells: usize,
+    inertia: [f64; 3],
+    csv: Option<PathBuf>,
+    plot: Option<PathBuf>,
+) -> Result<(), Error> {
+    collinear(point)?;
+    if !(1..=MAX_CELLS).contains(&cells) {
+        return Err(Error::Argument(format!(
+            "--cells must be between 1 and {MAX_CELLS}, got {cells}"
+        )));
+    }
+    let (csv_target, plot_target) = prepare_outputs(csv.as_deref(), plot.as_deref())?;
+    let to_stdout = csv_target.is_none() && plot_target.is_none();
+    let i3 = 10.0;
+    let result = stability_map(cells, i3, |i| linearized(i, point))?;
+    let mut table = String::from(
+        "k1,k2,i1_kg_m2,i2_kg_m2,i3_kg_m2,pitch_stable,roll_yaw_stable,stable,max_real_per_s\n",
+    );
+    for c in &result {
+        let i = kane_runtime::stability::map::inertias_from_ratios(c.k1, c.k2, i3)?;
+        let _ = writeln!(
+            table,
+            "{},{},{},{},{},{},{},{},{:e}",
+            c.k1,
+            c.k2,
+            i[0],
+            i[1],
+            i[2],
+            c.modes.pitch.stable,
+            c.modes.roll_yaw.stable,
+            c.modes.all.stable,
+            c.modes.all.max_real
+        );
+    }
+    if to_stdout {
+        stdout(&table)?;
+    }
+    if let Some(t) = csv_target {
+        t.write(table.as_bytes())?;
+    }
+    if let Some(t) = plot_target {
+        // DeBra-Delp axes: the "roll" ratio k2 across, the "yaw" ratio k1 up.
+        let drawn: Vec<MapCell> = result
+            .iter()
+            .map(|c| MapCell {
+                x: c.k2,
+                y: c.k1,
+                region: region(&c.modes),
+            })
+            .collect();
+        let (k1, k2) = ratios_from_inertias(inertia);
+        let label = format!("I = ({}, {}, {})", inertia[0], inertia[1], inertia[2]);
+        region_map_png(
+            t.temporary(),
+            &format!("Attitude stability of a rigid body at rest at Earth-Moon {point}, principal axes along a"),
+            ("k2 = (I3 - I1)/I2", "k1 = (I3 - I2)/I1"),
+            cells,
+            &drawn,
+            &REGIONS,
+            &[(k2, k1, &label)],
+        )?;
+        t.commit()?;
+    }
+    Ok(())
+}
+
+fn family_csv(members: &[FamilyMember<7, 6>]) -> String {
+    let mut out = String::from("member,az_km,orbit_period_days,orbit_stability_index,iterations,residual,e1,e2,e3,e4,w1_rad_s,w2_rad_s,w3_rad_s,stability_index");
+    for k in 1..=6 {
+        let _ = write!(out, ",multiplier{k}_re,multiplier{k}_im");
+    }
+    out.push('\n');
+    for (n, m) in members.iter().enumerate() {
+        let a = &m.attitude;
+        let _ = write!(
+            out,
+            "{n},{},{},{},{},{:e},{},{},{},{},{:e},{:e},{:e},{}",
+            m.az_km,
+            m.orbit_period_days,
+            m.orbit_stability_index,
+            a.iterations,
+            a.residual,
+            a.q[0],
+            a.q[1],
+            a.q[2],
+            a.q[3],
+            a.u[0],
+            a.u[1],
+            a.u[2],
+            a.stability_index()
+        );
+        for z in &a.multipliers {
+            let _ = write!(out, ",{},{}", z.re, z.im);
+        }
+        out.push('\n');
+    }
+    out
+}
+
+#[allow(clippy::too_many_arguments)]
+fn family(
+    point: LibrationPoint,
+    branch: Branch,
+    az_km: SizeRange,
+    members: usize,
+    periods: usize,
+    inertia: [f64; 3],
+    csv: Option<PathBuf>,
+    plot: Option<PathBuf>,
+) -> Result<(), Error> {
+    collinear(point)?;
+    check_members(members, &az_km)?;
+    bounded("az-km", az_km.hi(), MAX_AMPLITUDE_KM)?;
+    if !(1..=MAX_PERIODS).contains(&periods) {
+        return Err(Error::Argument(format!(
+            "--periods must be between 1 and {MAX_PERIODS}, got {periods}"
+        )));
+    }
+    let (csv_target, plot_target) = prepare_outputs(csv.as_deref(), plot.as_deref())?;
+    let to_stdout = csv_target.is_none() && plot_target.is_none();
+    crate::interrupt::catch();
+    let targets = az_km.targets(members);
+    let bar = ProgressBar::new(targets.len() as u64).with_style(
+        ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} ({eta})")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar.set_message("periodic attitude solutions");
+    let mut q = SVector::<f64, 7>::zeros();
+    q[3] = 1.0;
+    let opts = ShootingOptions {
+        periods,
+        ..ShootingOptions::default()
+    };
+    let start = Instant::now();
+    let result = attitude_family::<RigidBody, 7, 6, 1, 19, 380>(
+        &body(inertia),
+        Environment::default(),
+        point,
+        branch,
+        &targets,
+        (q, SVector::zeros()),
+        &opts,
+        |_| {
+            bar.inc(1);
+            !crate::interrupt::interrupted()
+        },
+    );
+    bar.finish_and_clear();
+    let fam = result?;
+    let elapsed = start.elapsed().as_secs_f64();
+    let table = family_csv(&fam.members);
+    if to_stdout {
+        stdout(&table)?;
+    }
+    if let Some(t) = csv_target {
+        t.write(table.as_bytes())?;
+    }
+    if let Some(t) = plot_target {
+        let x: Vec<f64> = fam.members.iter().map(|m| m.az_km).collect();
+        let y: Vec<f64> = fam
+            .members
+            .iter()
+            .map(|m| m.attitude.stability_index())
+            .collect();
+        plot_series(
+            t.temporary(),
+            &format!(
+                "Periodic attitude of the rigid body I = ({}, {}, {}) kg m^2 along the {point} halo family",
+                inertia[0], inertia[1], inertia[2]
+            ),
+            "Az (km)",
+            "attitude stability index (|lambda|max + 1/|lambda|max)/2",
+            &[Series {
+                label: "",
+                x: &x,
+                y: &y,
+                dashed: false,
+            }],
+        )?;
+        t.commit()?;
+    }
+    crate::output::note(&format!(
+        "{} of {} members in {elapsed:.2} s",
+        fam.members.len(),
+        targets.len()
+    ));
+    match fam.ended {
+        Some(why) if crate::interrupt::interrupted() => Err(Error::Interrupted(format!(
+            "{} of {} members computed and written ({why})",
+            fam.members.len(),
+            targets.len()
+        ))),
+        Some(why) => Err(Error::Incomplete(format!(
+            "the family ended early, {} of {} members written: {why}",
+            fam.members.len(),
+            targets.len()
+        ))),
+        None => Ok(()),
+    }
+}
+
+/// Run `kane stability ...`.
+pub fn run(cmd: StabilityCommand) -> Result<(), Error> {
+    match cmd {
+        StabilityCommand::Equilibrium {
+            point,
+            inertia,
+            json,
+        } => equilibrium(point, inertia.0, json),
+        StabilityCommand::Map {
+            point,
+            cells,
+            inertia,
+            csv,
+            plot,
+        } => map(point, cells, inertia.0, csv, plot),
+        StabilityCommand::Family {
+            point,
+            branch,
+            az_km,
+            members,
+            periods,
+            inertia,
+            csv,
+            plot,
+        } => family(point, branch, az_km, members, periods, inertia.0, csv, plot),
+    }
+}
