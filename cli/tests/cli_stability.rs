@@ -1,0 +1,260 @@
+//! `kane stability`: output shape, the physics it must show, and error exits.
+
+mod common;
+
+use common::{run, scratch};
+
+/// c2 = (1 - mu)/d^3 + mu/r^3 at L1 (nondimensional), from the collinear-point quintic solved
+/// here by Newton's method: gamma^5 - (3 - mu) gamma^4 + (3 - 2 mu) gamma^3 - mu gamma^2
+/// + 2 mu gamma - mu = 0 (distance from the Moon).
+fn c2_l1() -> f64 {
+    let mu = 0.012150585609624;
+    let p = |g: f64| {
+        g.powi(5) - (3.0 - mu) * g.powi(4) + (3.0 - 2.0 * mu) * g.powi(3) - mu * g * g
+            + 2.0 * mu * g
+            - mu
+    };
+    let mut g = (mu / 3.0).cbrt();
+    for _ in 0..50 {
+        let h = 1e-7;
+        g -= p(g) / ((p(g + h) - p(g - h)) / (2.0 * h));
+    }
+    (1.0 - mu) / (1.0 - g).powi(3) + mu / g.powi(3)
+}
+
+#[test]
+fn equilibrium_json_gives_the_gravity_gradient_pitch_frequency() {
+    let out = run(&["stability", "equilibrium", "--point", "L1", "--json"]);
+    assert_eq!(out.code, Some(0), "{}", out.stderr);
+    let v: serde_json::Value = serde_json::from_str(&out.stdout).unwrap();
+    assert_eq!(v["stable"], true);
+    assert_eq!(v["a"].as_array().unwrap().len(), 13);
+    assert_eq!(v["b"].as_array().unwrap()[0].as_array().unwrap().len(), 6);
+    // Pitch: theta3'' = -3 c2 Omega^2 (I2 - I1)/I3 theta3 for the V.I body.
+    let t_star = (384_400.0f64.powi(3) / 403_503.241_866).sqrt();
+    let expected = (3.0 * c2_l1() * (11.333 - 7.083) / 12.417).sqrt() / t_star;
+    let pitch = v["pitch"]["eigenvalues_per_s"].as_array().unwrap();
+    assert_eq!(pitch.len(), 2);
+    for e in pitch {
+        let im = e[1].as_f64().unwrap().abs();
+        assert!(
+            (im - expected).abs() < 1e-9 * expected,
+            "{im} vs {expected}"
+        );
+        assert!(e[0].as_f64().unwrap().abs() < 1e-12 * expected);
+    }
+}
+
+#[test]
+fn an_unstable_body_is_reported_unstable() {
+    // Largest inertia along the Earth-Moon line: pitch and roll-yaw both unstable.
+    let out = run(&[
+        "stability",
+        "equilibrium",
+        "--point",
+        "L2",
+        "--inertia",
+        "20,12,10",
+    ]);
+    assert_eq!(out.code, Some(0), "{}", out.stderr);
+    assert!(out.stdout.contains("pitch: unstable"), "{}", out.stdout);
+    assert!(out.stdout.contains("roll-yaw: unstable"), "{}", out.stdout);
+    assert!(out.stdout.contains("attitude: unstable"), "{}", out.stdout);
+}
+
+#[test]
+fn map_writes_its_table_and_plot() {
+    let dir = scratch("stability-map");
+    let (csv, png) = (dir.join("map.csv"), dir.join("map.png"));
+    let out = run(&[
+        "stability",
+        "map",
+        "--point",
+        "L1",
+        "--cells",
+        "20",
+        "--csv",
+        csv.to_str().unwrap(),
+        "--plot",
+        png.to_str().unwrap(),
+    ]);
+    assert_eq!(out.code, Some(0), "{}", out.stderr);
+    let table = std::fs::read_to_string(&csv).unwrap();
+    let rows: Vec<Vec<&str>> = table
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(rows.len(), 400);
+    // Pitch stability is exactly k2 > k1 (I2 > I1).
+    for r in &rows {
+        let (k1, k2): (f64, f64) = (r[0].parse().unwrap(), r[1].parse().unwrap());
+        if (k2 - k1).abs() > 1e-9 {
+            assert_eq!(r[5] == "true", k2 > k1, "pitch at ({k1}, {k2})");
+        }
+    }
+    let stable = rows.iter().filter(|r| r[7] == "true").count();
+    assert!(stable > 40 && stable < 200, "{stable} stable cells");
+    assert!(std::fs::read(&png).unwrap().starts_with(b"\x89PNG"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn family_writes_members_with_symplectic_multipliers() {
+    let dir = scratch("stability-family");
+    let (csv, png) = (dir.join("f.csv"), dir.join("f.png"));
+    let out = run(&[
+        "stability",
+        "family",
+        "--point",
+        "L1",
+        "--az-km",
+        "500..2000",
+        "--members",
+        "2",
+        "--csv",
+        csv.to_str().unwrap(),
+        "--plot",
+        png.to_str().unwrap(),
+    ]);
+    assert_eq!(out.code, Some(0), "{}", out.stderr);
+    let table = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = table.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 2);
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    for r in &rows {
+        // Unit Euler parameters, residual below the shooting tolerance.
+        let n: f64 = (0..4).map(|k| r[col("e1") + k].powi(2)).sum::<f64>().sqrt();
+        assert!((n - 1.0).abs() < 1e-12);
+        assert!(r[col("residual")] < 1e-9);
+        // The multipliers of a Hamiltonian flow: product 1.
+        let m1 = col("multiplier1_re");
+        let (mut re, mut im) = (1.0f64, 0.0f64);
+        for k in 0..6 {
+            let (a, b) = (r[m1 + 2 * k], r[m1 + 2 * k + 1]);
+            (re, im) = (re * a - im * b, re * b + im * a);
+        }
+        assert!(
+            (re - 1.0).abs() < 1e-8 && im.abs() < 1e-8,
+            "product {re} {im}"
+        );
+        assert!(r[col("stability_index")] >= 1.0);
+    }
+    assert_eq!(rows[0][col("az_km")], 500.0);
+    assert!(std::fs::read(&png).unwrap().starts_with(b"\x89PNG"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bad_input_is_one_error_line_and_nothing_written() {
+    let dir = scratch("stability-errors");
+    let csv = dir.join("x.csv");
+    let c = csv.to_str().unwrap();
+    let txt = dir.join("x.txt");
+    for (args, code) in [
+        (vec!["stability", "equilibrium", "--point", "L4"], 1),
+        (vec!["stability", "equilibrium", "--point", "L7"], 2),
+        (
+            vec![
+                "stability",
+                "equilibrium",
+                "--point",
+                "L1",
+                "--inertia",
+                "1,2,5",
+            ],
+            2,
+        ),
+        (
+            vec![
+                "stability",
+                "equilibrium",
+                "--point",
+                "L1",
+                "--inertia",
+                "1,2",
+            ],
+            2,
+        ),
+        (
+            vec![
+                "stability",
+                "map",
+                "--point",
+                "L1",
+                "--cells",
+                "0",
+                "--csv",
+                c,
+            ],
+            1,
+        ),
+        (
+            vec!["stability", "map", "--point", "L1", "--csv", c, "--plot", c],
+            1,
+        ),
+        (
+            vec![
+                "stability",
+                "map",
+                "--point",
+                "L1",
+                "--plot",
+                txt.to_str().unwrap(),
+            ],
+            1,
+        ),
+        (
+            vec![
+                "stability",
+                "family",
+                "--az-km",
+                "500..600",
+                "--members",
+                "0",
+                "--csv",
+                c,
+            ],
+            1,
+        ),
+        (
+            vec![
+                "stability",
+                "family",
+                "--az-km",
+                "500..600",
+                "--periods",
+                "0",
+                "--csv",
+                c,
+            ],
+            1,
+        ),
+        (
+            vec!["stability", "family", "--az-km", "500..500000", "--csv", c],
+            1,
+        ),
+    ] {
+        let out = run(&args);
+        assert_eq!(out.code, Some(code), "{args:?}: {}", out.stderr);
+        if code == 1 {
+            let line = out.error_line();
+            assert!(line.len() > 20, "{args:?}: {line}");
+        }
+        assert!(!csv.exists() && !txt.exists(), "{args:?} wrote a file");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn help_has_examples() {
+    for sub in ["equilibrium", "map", "family"] {
+        let out = run(&["stability", sub, "--help"]);
+        assert_eq!(out.code, Some(0));
+        assert!(out.stdout.contains("Example:\n  kane stability"), "{sub}");
+    }
+}
