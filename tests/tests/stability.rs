@@ -366,6 +366,7 @@ fn periodic_attitude_repeats_and_its_multipliers_are_those_of_the_flow() {
     );
     assert!(attitude_error < 1e-8 && rate_error < 1e-8);
     assert_eq!(sol.multipliers.len(), 6);
+    assert_eq!(sol.unstable_multipliers(), 1);
     let product: kane_runtime::nalgebra::Complex<f64> = sol.multipliers.iter().product();
     assert!((product.re - 1.0).abs() < 1e-8 && product.im.abs() < 1e-8);
     for m in &sol.multipliers {

@@ -323,7 +323,7 @@ fn map(
 }
 
 fn family_csv(members: &[FamilyMember<7, 6>]) -> String {
-    let mut out = String::from("member,az_km,orbit_period_days,orbit_stability_index,iterations,residual,e1,e2,e3,e4,w1_rad_s,w2_rad_s,w3_rad_s,stability_index");
+    let mut out = String::from("member,az_km,orbit_period_days,orbit_stability_index,iterations,residual,e1,e2,e3,e4,w1_rad_s,w2_rad_s,w3_rad_s,stability_index,unstable_multipliers");
     for k in 1..=6 {
         let _ = write!(out, ",multiplier{k}_re,multiplier{k}_im");
     }
@@ -332,7 +332,7 @@ fn family_csv(members: &[FamilyMember<7, 6>]) -> String {
         let a = &m.attitude;
         let _ = write!(
             out,
-            "{n},{},{},{},{},{:e},{},{},{},{},{:e},{:e},{:e},{}",
+            "{n},{},{},{},{},{:e},{},{},{},{},{:e},{:e},{:e},{},{}",
             m.az_km,
             m.orbit_period_days,
             m.orbit_stability_index,
@@ -345,7 +345,8 @@ fn family_csv(members: &[FamilyMember<7, 6>]) -> String {
             a.u[0],
             a.u[1],
             a.u[2],
-            a.stability_index()
+            a.stability_index(),
+            a.unstable_multipliers()
         );
         for z in &a.multipliers {
             let _ = write!(out, ",{},{}", z.re, z.im);

@@ -80,7 +80,19 @@ pub struct PeriodicAttitude<const NQ: usize, const NU: usize> {
     pub steps: usize,
 }
 
+/// A multiplier counts as off the unit circle when | |lambda| - 1 | exceeds this: the computed
+/// moduli of multipliers on the circle are within ~1e-11 of 1 at the default tolerances.
+pub const UNIT_CIRCLE_TOLERANCE: f64 = 1e-6;
+
 impl<const NQ: usize, const NU: usize> PeriodicAttitude<NQ, NU> {
+    /// Number of multipliers outside the unit circle (|lambda| > 1): the unstable directions.
+    pub fn unstable_multipliers(&self) -> usize {
+        self.multipliers
+            .iter()
+            .filter(|m| m.norm() > 1.0 + UNIT_CIRCLE_TOLERANCE)
+            .count()
+    }
+
     /// nu = (|lambda_max| + 1/|lambda_max|)/2: 1 when every multiplier is on the unit circle
     /// (linearly stable: the motion near the solution stays bounded), above 1 when not.
     pub fn stability_index(&self) -> f64 {
