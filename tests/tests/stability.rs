@@ -65,7 +65,7 @@ fn fly(system: &Sys, y0: &SVector<f64, 19>, t1: f64) -> SVector<f64, 19> {
 fn slot_scale(i: usize) -> f64 {
     let ts = t_star_s();
     match i {
-        0..=5 | 6..=9 => 1.0,
+        0..=9 => 1.0,
         10..=12 => L_STAR_M,
         13..=15 => 1.0 / ts,
         _ => L_STAR_M / ts,
@@ -115,7 +115,7 @@ fn coupled_stm_matches_differences_of_whole_trajectories() {
     q.fixed_rows_mut::<3>(4)
         .copy_from_slice(&[2.0e3, -1.0e3, 5.0e2]);
     let w = omega_rad_s();
-    u.copy_from_slice(&[0.5 * w, -1.0 * w, 2.0 * w, 1e-3, -2e-3, 5e-4]);
+    u.copy_from_slice(&[0.5 * w, -w, 2.0 * w, 1e-3, -2e-3, 5e-4]);
     let y0 = system.join::<19>(&orbit.state0, &q, &u).unwrap();
     let t1 = 0.25 * orbit.period * t_star_s();
     let sol = propagate::<RigidBody, 7, 6, 1, 19, 380>(&system, 0.0, &y0, t1, &tight()).unwrap();
@@ -261,9 +261,9 @@ fn equilibrium_linearization_matches_the_analytic_attitude_equations() {
             println!("{point} {i:?}: attitude block vs analytic {err:.1e}");
             assert!(err < 1e-9, "{point} {i:?}: {err:e}\n{model}\n{analytic}");
             // B: a torque accelerates omega by I^-1 (body axes).
-            for k in 0..3 {
+            for (k, ik) in i.iter().enumerate() {
                 let b = lin.b[(7 + k, 3 + k)];
-                assert!((b - 1.0 / i[k]).abs() < 1e-12 / i[k], "B torque {k}: {b}");
+                assert!((b - 1.0 / ik).abs() < 1e-12 / ik, "B torque {k}: {b}");
             }
         }
     }

@@ -181,8 +181,8 @@ pub fn periodic_attitude<
         // eps and -eps are one attitude: compare with the nearer sign.
         let dot: f64 = (0..4).map(|k| x0[k] * x1[k]).sum();
         if dot < 0.0 {
-            for k in 0..4 {
-                x1[k] = -x1[k];
+            for (k, x) in x1.iter_mut().enumerate().take(4) {
+                *x = -*x;
                 phi.row_mut(k).neg_mut();
             }
         }

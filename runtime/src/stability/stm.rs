@@ -181,7 +181,7 @@ pub fn propagate<
 }
 
 /// Diagonal shifts tried, in units of the largest entry.
-const SHIFTS: [f64; 4] = [1.0, -1.0, 0.618_033_988_749_895, 2.718_281_828_459_045];
+const SHIFTS: [f64; 4] = [1.0, -1.0, 0.618_033_988_749_895, std::f64::consts::E];
 
 /// Iterations of the Schur decomposition per row of the matrix before it is given up.
 const SCHUR_ITERATIONS_PER_ROW: usize = 200;
