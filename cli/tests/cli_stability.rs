@@ -112,6 +112,8 @@ fn family_writes_members_with_symplectic_multipliers() {
         "500..2000",
         "--members",
         "2",
+        "--pitch-rate",
+        "0,4.8",
         "--csv",
         csv.to_str().unwrap(),
         "--plot",
@@ -124,8 +126,14 @@ fn family_writes_members_with_symplectic_multipliers() {
     let rows: Vec<Vec<f64>> = lines
         .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
         .collect();
-    assert_eq!(rows.len(), 2);
+    assert_eq!(rows.len(), 4);
     let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    // From rest: one turn per period relative to a, one unstable multiplier; from 4.8 Omega:
+    // two turns, every multiplier on the unit circle (README).
+    for r in &rows {
+        let expected = if r[col("branch")] == 0.0 { 1.0 } else { 0.0 };
+        assert_eq!(r[col("unstable_multipliers")], expected, "{r:?}");
+    }
     for r in &rows {
         // Unit Euler parameters, residual below the shooting tolerance.
         let n: f64 = (0..4).map(|k| r[col("e1") + k].powi(2)).sum::<f64>().sqrt();
@@ -145,6 +153,7 @@ fn family_writes_members_with_symplectic_multipliers() {
         assert!(r[col("stability_index")] >= 1.0);
     }
     assert_eq!(rows[0][col("az_km")], 500.0);
+    assert_eq!(rows[2][col("pitch_rate_guess")], 4.8);
     assert!(std::fs::read(&png).unwrap().starts_with(b"\x89PNG"));
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -237,6 +246,32 @@ fn bad_input_is_one_error_line_and_nothing_written() {
         (
             vec!["stability", "family", "--az-km", "500..500000", "--csv", c],
             1,
+        ),
+        (
+            vec![
+                "stability",
+                "family",
+                "--az-km",
+                "500..600",
+                "--pitch-rate",
+                "1e9",
+                "--csv",
+                c,
+            ],
+            1,
+        ),
+        (
+            vec![
+                "stability",
+                "family",
+                "--az-km",
+                "500..600",
+                "--pitch-rate",
+                "x",
+                "--csv",
+                c,
+            ],
+            2,
         ),
     ] {
         let out = run(&args);

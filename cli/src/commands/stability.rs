@@ -32,6 +32,10 @@ const V1_INERTIA: &str = "7.083,11.333,12.417";
 const MASS_KG: f64 = 100.0;
 /// Most cells per side of the map.
 const MAX_CELLS: usize = 400;
+/// Largest initial pitch-rate guess (units of Omega).
+const MAX_PITCH_RATE: f64 = 1000.0;
+/// Most branches of one `kane stability family`.
+const MAX_BRANCHES: usize = 10;
 /// Most reference periods the attitude may take to repeat.
 const MAX_PERIODS: usize = 20;
 
@@ -99,6 +103,16 @@ pub enum StabilityCommand {
         /// Principal inertias I1,I2,I3 (kg m^2).
         #[arg(long, default_value = V1_INERTIA)]
         inertia: Inertia,
+        /// The first member's initial guess of each branch: aligned with a, turning about b3
+        /// relative to a at this rate, in units of Omega (0: at rest); several, comma-separated,
+        /// continue several branches (README: 0, 1.15, 4.8, -4.86, ...).
+        #[arg(
+            long,
+            default_value = "0",
+            value_delimiter = ',',
+            allow_negative_numbers = true
+        )]
+        pitch_rate: Vec<f64>,
         /// CSV file to write (stdout when neither --csv nor --plot is given).
         #[arg(long)]
         csv: Option<PathBuf>,
@@ -322,92 +336,147 @@ fn map(
     Ok(())
 }
 
-fn family_csv(members: &[FamilyMember<7, 6>]) -> String {
-    let mut out = String::from("member,az_km,orbit_period_days,orbit_stability_index,iterations,residual,e1,e2,e3,e4,w1_rad_s,w2_rad_s,w3_rad_s,stability_index,unstable_multipliers");
+/// One continued branch: its initial pitch-rate guess (units of Omega) and its members.
+struct Continued {
+    pitch_rate: f64,
+    members: Vec<FamilyMember<7, 6>>,
+}
+
+fn family_csv(branches: &[Continued]) -> String {
+    let mut out = String::from("branch,pitch_rate_guess,member,az_km,orbit_period_days,orbit_stability_index,iterations,residual,e1,e2,e3,e4,w1_rad_s,w2_rad_s,w3_rad_s,stability_index,unstable_multipliers");
     for k in 1..=6 {
         let _ = write!(out, ",multiplier{k}_re,multiplier{k}_im");
     }
     out.push('\n');
-    for (n, m) in members.iter().enumerate() {
-        let a = &m.attitude;
-        let _ = write!(
-            out,
-            "{n},{},{},{},{},{:e},{},{},{},{},{:e},{:e},{:e},{},{}",
-            m.az_km,
-            m.orbit_period_days,
-            m.orbit_stability_index,
-            a.iterations,
-            a.residual,
-            a.q[0],
-            a.q[1],
-            a.q[2],
-            a.q[3],
-            a.u[0],
-            a.u[1],
-            a.u[2],
-            a.stability_index(),
-            a.unstable_multipliers()
-        );
-        for z in &a.multipliers {
-            let _ = write!(out, ",{},{}", z.re, z.im);
+    for (b, branch) in branches.iter().enumerate() {
+        for (n, m) in branch.members.iter().enumerate() {
+            let a = &m.attitude;
+            let _ = write!(
+                out,
+                "{b},{},{n},{},{},{},{},{:e},{},{},{},{},{:e},{:e},{:e},{},{}",
+                branch.pitch_rate,
+                m.az_km,
+                m.orbit_period_days,
+                m.orbit_stability_index,
+                a.iterations,
+                a.residual,
+                a.q[0],
+                a.q[1],
+                a.q[2],
+                a.q[3],
+                a.u[0],
+                a.u[1],
+                a.u[2],
+                a.stability_index(),
+                a.unstable_multipliers()
+            );
+            for z in &a.multipliers {
+                let _ = write!(out, ",{},{}", z.re, z.im);
+            }
+            out.push('\n');
         }
-        out.push('\n');
     }
     out
 }
 
-#[allow(clippy::too_many_arguments)]
-fn family(
+/// The arguments of `kane stability family`.
+struct FamilyRequest {
     point: LibrationPoint,
     branch: Branch,
     az_km: SizeRange,
     members: usize,
     periods: usize,
     inertia: [f64; 3],
+    pitch_rates: Vec<f64>,
     csv: Option<PathBuf>,
     plot: Option<PathBuf>,
-) -> Result<(), Error> {
-    collinear(point)?;
-    check_members(members, &az_km)?;
-    bounded("az-km", az_km.hi(), MAX_AMPLITUDE_KM)?;
-    if !(1..=MAX_PERIODS).contains(&periods) {
+}
+
+fn family(r: FamilyRequest) -> Result<(), Error> {
+    collinear(r.point)?;
+    check_members(r.members, &r.az_km)?;
+    bounded("az-km", r.az_km.hi(), MAX_AMPLITUDE_KM)?;
+    if !(1..=MAX_PERIODS).contains(&r.periods) {
         return Err(Error::Argument(format!(
-            "--periods must be between 1 and {MAX_PERIODS}, got {periods}"
+            "--periods must be between 1 and {MAX_PERIODS}, got {}",
+            r.periods
         )));
     }
-    let (csv_target, plot_target) = prepare_outputs(csv.as_deref(), plot.as_deref())?;
+    if r.pitch_rates.is_empty() || r.pitch_rates.len() > MAX_BRANCHES {
+        return Err(Error::Argument(format!(
+            "--pitch-rate takes 1 to {MAX_BRANCHES} values, got {}",
+            r.pitch_rates.len()
+        )));
+    }
+    if let Some(w) = r
+        .pitch_rates
+        .iter()
+        .find(|w| !(w.is_finite() && w.abs() <= MAX_PITCH_RATE))
+    {
+        return Err(Error::Argument(format!(
+            "--pitch-rate values must be finite and at most {MAX_PITCH_RATE} (units of Omega) in magnitude, got {w}"
+        )));
+    }
+    let (csv_target, plot_target) = prepare_outputs(r.csv.as_deref(), r.plot.as_deref())?;
     let to_stdout = csv_target.is_none() && plot_target.is_none();
     crate::interrupt::catch();
-    let targets = az_km.targets(members);
-    let bar = ProgressBar::new(targets.len() as u64).with_style(
+    let targets = r.az_km.targets(r.members);
+    let total = targets.len() * r.pitch_rates.len();
+    let bar = ProgressBar::new(total as u64).with_style(
         ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} ({eta})")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     bar.set_message("periodic attitude solutions");
-    let mut q = SVector::<f64, 7>::zeros();
-    q[3] = 1.0;
     let opts = ShootingOptions {
-        periods,
+        periods: r.periods,
         ..ShootingOptions::default()
     };
     let start = Instant::now();
-    let result = attitude_family::<RigidBody, 7, 6, 1, 19, 380>(
-        &body(inertia),
-        Environment::default(),
-        point,
-        branch,
-        &targets,
-        (q, SVector::zeros()),
-        &opts,
-        |_| {
-            bar.inc(1);
-            !crate::interrupt::interrupted()
-        },
-    );
+    let mut branches = Vec::with_capacity(r.pitch_rates.len());
+    let mut ended = Vec::new();
+    for &pitch_rate in &r.pitch_rates {
+        if crate::interrupt::interrupted() {
+            break;
+        }
+        // Aligned with a, turning about b3 relative to a at the guessed rate.
+        let mut q = SVector::<f64, 7>::zeros();
+        q[3] = 1.0;
+        let mut u = SVector::<f64, 6>::zeros();
+        u[2] = pitch_rate * omega_rad_s();
+        let result = attitude_family::<RigidBody, 7, 6, 1, 19, 380>(
+            &body(r.inertia),
+            Environment::default(),
+            r.point,
+            r.branch,
+            &targets,
+            (q, u),
+            &opts,
+            |_| {
+                bar.inc(1);
+                !crate::interrupt::interrupted()
+            },
+        );
+        let fam = match result {
+            Ok(f) => f,
+            Err(e) => {
+                bar.finish_and_clear();
+                return Err(Error::Argument(format!(
+                    "the branch from --pitch-rate {pitch_rate}: {e}"
+                )));
+            }
+        };
+        if let Some(why) = fam.ended {
+            ended.push(format!("branch from --pitch-rate {pitch_rate} {why}"));
+        }
+        branches.push(Continued {
+            pitch_rate,
+            members: fam.members,
+        });
+    }
     bar.finish_and_clear();
-    let fam = result?;
     let elapsed = start.elapsed().as_secs_f64();
-    let table = family_csv(&fam.members);
+    let done: usize = branches.iter().map(|b| b.members.len()).sum();
+    let table = family_csv(&branches);
     if to_stdout {
         stdout(&table)?;
     }
@@ -415,47 +484,54 @@ fn family(
         t.write(table.as_bytes())?;
     }
     if let Some(t) = plot_target {
-        let x: Vec<f64> = fam.members.iter().map(|m| m.az_km).collect();
-        let y: Vec<f64> = fam
-            .members
+        let curves: Vec<(String, Vec<f64>, Vec<f64>)> = branches
             .iter()
-            .map(|m| m.attitude.stability_index())
+            .map(|b| {
+                (
+                    format!("from w3(0) = {} Omega", b.pitch_rate),
+                    b.members.iter().map(|m| m.az_km).collect(),
+                    b.members
+                        .iter()
+                        .map(|m| m.attitude.stability_index())
+                        .collect(),
+                )
+            })
             .collect();
+        let series: Vec<Series> = curves
+            .iter()
+            .map(|(label, x, y)| Series {
+                label,
+                x,
+                y,
+                dashed: false,
+            })
+            .collect();
+        let i = r.inertia;
         plot_series(
             t.temporary(),
             &format!(
-                "Periodic attitude of the rigid body I = ({}, {}, {}) kg m^2 along the {point} halo family",
-                inertia[0], inertia[1], inertia[2]
+                "Periodic attitude of the rigid body I = ({}, {}, {}) kg m^2 along the {} halo family",
+                i[0], i[1], i[2], r.point
             ),
             "Az (km)",
             "attitude stability index (|lambda|max + 1/|lambda|max)/2",
-            &[Series {
-                label: "",
-                x: &x,
-                y: &y,
-                dashed: false,
-            }],
+            &series,
         )?;
         t.commit()?;
     }
-    crate::output::note(&format!(
-        "{} of {} members in {elapsed:.2} s",
-        fam.members.len(),
-        targets.len()
-    ));
-    match fam.ended {
-        Some(why) if crate::interrupt::interrupted() => Err(Error::Interrupted(format!(
-            "{} of {} members computed and written ({why})",
-            fam.members.len(),
-            targets.len()
-        ))),
-        Some(why) => Err(Error::Incomplete(format!(
-            "the family ended early, {} of {} members written: {why}",
-            fam.members.len(),
-            targets.len()
-        ))),
-        None => Ok(()),
+    crate::output::note(&format!("{done} of {total} members in {elapsed:.2} s"));
+    if crate::interrupt::interrupted() {
+        return Err(Error::Interrupted(format!(
+            "{done} of {total} members computed and written"
+        )));
     }
+    if !ended.is_empty() {
+        return Err(Error::Incomplete(format!(
+            "{done} of {total} members written; {}",
+            ended.join("; ")
+        )));
+    }
+    Ok(())
 }
 
 /// Run `kane stability ...`.
@@ -480,8 +556,19 @@ pub fn run(cmd: StabilityCommand) -> Result<(), Error> {
             members,
             periods,
             inertia,
+            pitch_rate,
             csv,
             plot,
-        } => family(point, branch, az_km, members, periods, inertia.0, csv, plot),
+        } => family(FamilyRequest {
+            point,
+            branch,
+            az_km,
+            members,
+            periods,
+            inertia: inertia.0,
+            pitch_rates: pitch_rate,
+            csv,
+            plot,
+        }),
     }
 }
