@@ -33,7 +33,7 @@ pub const STABLE_REAL_PART: f64 = 1e-6;
 pub struct Linearization {
     /// The libration point O sits at.
     pub point: LibrationPoint,
-    /// The equilibrium's q and u (SI).
+    /// The equilibrium's q (SI).
     pub q: Vec<f64>,
     /// The equilibrium's u (SI).
     pub u: Vec<f64>,
@@ -70,6 +70,14 @@ impl Spectrum {
     /// order one, so that the eigenvalues (~1e-6 1/s here) are not lost to rounding of entries
     /// that differ by twelve orders of magnitude (1 and Omega^2).
     pub fn of_scaled(m: &DMatrix<f64>, units: &[f64]) -> Result<Self, StabilityError> {
+        if !m.is_square() || units.len() != m.nrows() {
+            return Err(StabilityError::Argument(format!(
+                "a spectrum needs a square matrix and one unit per row: {} x {} with {} units",
+                m.nrows(),
+                m.ncols(),
+                units.len()
+            )));
+        }
         let ts = t_star_s();
         let scaled = DMatrix::from_fn(m.nrows(), m.ncols(), |i, j| {
             m[(i, j)] * units[j] / units[i] * ts

@@ -59,8 +59,8 @@ fn predict<const NQ: usize, const NU: usize>(
 /// Continues periodic attitude motions of `model` along the `point` halo family (`branch`)
 /// through the sizes `az_km` (km, in the order given), starting from `guess` (q, u at the
 /// first orbit's `state0`). `progress` sees every member and may stop the continuation by
-/// returning false. A first member that does not converge is an error; a later one ends the
-/// family there, with the reason in [`AttitudeFamily::ended`].
+/// returning false. A first member that cannot be computed (its halo orbit or its shooting) is
+/// an error; a later one ends the family there, with the reason in [`AttitudeFamily::ended`].
 #[allow(clippy::too_many_arguments)]
 pub fn attitude_family<
     M: KaneModel<NQ, NU, NB> + Clone,
@@ -94,27 +94,30 @@ pub fn attitude_family<
         ended: None,
     };
     for &az in az_km {
-        let orbit = halo_member(&curve, point, branch, az / L_STAR_KM)?;
-        let system = CoupledSystem::new(
-            model.clone(),
-            environment,
-            ReferenceSource::Integrated(orbit.dynamics),
-        )?;
-        let (q, u) = predict(&family.members, az, &system.root.orientation).unwrap_or(guess);
-        let attitude =
-            match periodic_attitude::<M, NQ, NU, NB, NX, NP>(&system, &orbit, (&q, &u), opts) {
-                Ok(a) => a,
-                Err(e) if family.members.is_empty() => return Err(e),
-                Err(e) => {
-                    family.ended = Some(format!("at Az = {} km: {e}", rounded(az)));
-                    return Ok(family);
-                }
-            };
-        let member = FamilyMember {
-            az_km: az,
-            orbit_period_days: orbit.period_days(),
-            orbit_stability_index: orbit.stability_index,
-            attitude,
+        let member = (|| {
+            let orbit = halo_member(&curve, point, branch, az / L_STAR_KM)?;
+            let system = CoupledSystem::new(
+                model.clone(),
+                environment,
+                ReferenceSource::Integrated(orbit.dynamics),
+            )?;
+            let (q, u) = predict(&family.members, az, &system.root.orientation).unwrap_or(guess);
+            let attitude =
+                periodic_attitude::<M, NQ, NU, NB, NX, NP>(&system, &orbit, (&q, &u), opts)?;
+            Ok::<_, StabilityError>(FamilyMember {
+                az_km: az,
+                orbit_period_days: orbit.period_days(),
+                orbit_stability_index: orbit.stability_index,
+                attitude,
+            })
+        })();
+        let member = match member {
+            Ok(m) => m,
+            Err(e) if family.members.is_empty() => return Err(e),
+            Err(e) => {
+                family.ended = Some(format!("at Az = {} km: {e}", rounded(az)));
+                return Ok(family);
+            }
         };
         let go_on = progress(&member);
         family.members.push(member);
