@@ -293,3 +293,45 @@ fn help_has_examples() {
         assert!(out.stdout.contains("Example:\n  kane stability"), "{sub}");
     }
 }
+
+#[test]
+fn a_branch_without_a_first_member_is_reported_and_the_others_written() {
+    let dir = scratch("stability-branches");
+    let csv = dir.join("b.csv");
+    let c = csv.to_str().unwrap();
+    // About the L2 halo of 500 km, Newton from rest does not converge; from 4.8 Omega it does.
+    let base = [
+        "stability",
+        "family",
+        "--point",
+        "L2",
+        "--az-km",
+        "500..500",
+    ];
+    let only_rest = [
+        &base[..],
+        &["--members", "1", "--pitch-rate", "0", "--csv", c],
+    ]
+    .concat();
+    let out = run(&only_rest);
+    assert_eq!(out.code, Some(1), "{}", out.stderr);
+    assert!(out
+        .error_line()
+        .contains("--pitch-rate 0 has no first member"));
+    assert!(!csv.exists());
+    let both = [
+        &base[..],
+        &["--members", "1", "--pitch-rate", "0,4.8", "--csv", c],
+    ]
+    .concat();
+    let out = run(&both);
+    assert_eq!(out.code, Some(3), "{}", out.stderr);
+    assert!(out
+        .error_line()
+        .contains("--pitch-rate 0 has no first member"));
+    let table = std::fs::read_to_string(&csv).unwrap();
+    let rows: Vec<&str> = table.lines().skip(1).collect();
+    assert_eq!(rows.len(), 1);
+    assert!(rows[0].starts_with("0,4.8,0,500,"), "{}", rows[0]);
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -456,13 +456,16 @@ fn family(r: FamilyRequest) -> Result<(), Error> {
                 !crate::interrupt::interrupted()
             },
         );
+        // A branch without a first member is left out (and reported); if every branch is, the
+        // command fails with nothing written.
         let fam = match result {
             Ok(f) => f,
             Err(e) => {
-                bar.finish_and_clear();
-                return Err(Error::Argument(format!(
-                    "the branch from --pitch-rate {pitch_rate}: {e}"
-                )));
+                bar.inc(targets.len() as u64);
+                ended.push(format!(
+                    "the branch from --pitch-rate {pitch_rate} has no first member: {e}"
+                ));
+                continue;
             }
         };
         if let Some(why) = fam.ended {
@@ -474,6 +477,13 @@ fn family(r: FamilyRequest) -> Result<(), Error> {
         });
     }
     bar.finish_and_clear();
+    if branches.is_empty() {
+        return Err(if crate::interrupt::interrupted() {
+            Error::Interrupted("no member was computed; nothing written".into())
+        } else {
+            Error::Argument(ended.join("; "))
+        });
+    }
     let elapsed = start.elapsed().as_secs_f64();
     let done: usize = branches.iter().map(|b| b.members.len()).sum();
     let table = family_csv(&branches);
