@@ -99,6 +99,9 @@ pub enum Error {
     /// A turn-and-hold control problem that cannot be set up, flown or solved.
     #[error("control: {0}")]
     Control(#[from] kane_runtime::control::ControlError),
+    /// A stability analysis failed.
+    #[error(transparent)]
+    Stability(#[from] kane_runtime::stability::StabilityError),
     /// A bad argument value that clap cannot check by itself.
     #[error("{0}")]
     Argument(String),
