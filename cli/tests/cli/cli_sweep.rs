@@ -1,13 +1,11 @@
 //! `kane sweep` end to end: shards merged equal the unsharded table byte for byte, a failing run
 //! is a row with its error, and bad sweep files are errors naming the key.
 
-mod common;
-
 use std::path::{Path, PathBuf};
 
 /// Exit code, stdout and stderr of `kane args` (within the shared time limit).
 fn kane(args: &[&str]) -> (i32, String, String) {
-    let out = common::run(args);
+    let out = super::common::run(args);
     (out.code.unwrap_or(-1), out.stdout, out.stderr)
 }
 

@@ -1,8 +1,6 @@
 //! `kane stability`: output shape, the physics it must show, and error exits.
 
-mod common;
-
-use common::{run, scratch};
+use super::common::{run, scratch};
 
 /// c2 = (1 - mu)/d^3 + mu/r^3 at L1 (nondimensional), from the collinear-point quintic solved
 /// here by Newton's method: gamma^5 - (3 - mu) gamma^4 + (3 - 2 mu) gamma^3 - mu gamma^2

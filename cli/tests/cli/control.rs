@@ -5,9 +5,7 @@
 //! coupled model must do what the point-mass design says. The paper's spinning sail is checked
 //! where it is quick: its window from 0.35 rev has no solution and must be reported as such.
 
-mod common;
-
-use common::{run, scenario_json, scratch, write_scenario};
+use super::common::{run, scenario_json, scratch, write_scenario};
 use kane_runtime::constants::{t_star_s, velocity_unit_m_s, L_STAR_KM, MU, SUNLIGHT_RATE};
 use serde_json::{json, Value};
 

@@ -1,13 +1,11 @@
 //! `kane run` end to end: a short scenario writes its table, summary and plots; a bad file is a
 //! one-line error naming the key, with exit code 1.
 
-mod common;
-
 use std::path::Path;
 
 /// Exit code, stdout and stderr of `kane args` (within the shared time limit).
 fn kane(args: &[&str]) -> (i32, String, String) {
-    let out = common::run(args);
+    let out = super::common::run(args);
     (out.code.unwrap_or(-1), out.stdout, out.stderr)
 }
 

@@ -4,11 +4,9 @@
 //! or a non-finite answer. Scenario durations are tiny so every case takes a fraction of a
 //! second.
 
-mod common;
-
 use std::time::Duration;
 
-use common::*;
+use super::common::*;
 use proptest::prelude::*;
 use proptest::test_runner::RngSeed;
 use serde_json::{json, Value};

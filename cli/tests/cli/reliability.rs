@@ -1,13 +1,11 @@
 //! One regression test per class of defect (README, section 'Reliability'): I/O
 //! failures, output directories, partial results, physics guards, messages.
 
-mod common;
-
 use std::fs::File;
 use std::process::Stdio;
 use std::time::{Duration, Instant};
 
-use common::*;
+use super::common::*;
 
 const HALO: &[&str] = &[
     "orbit", "halo", "--point", "L1", "--az-km", "5000", "--json",

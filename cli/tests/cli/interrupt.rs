@@ -3,12 +3,10 @@
 
 #![cfg(unix)]
 
-mod common;
-
 use std::process::Stdio;
 use std::time::Duration;
 
-use common::*;
+use super::common::*;
 
 #[test]
 fn sigint_leaves_a_complete_partial_result() {

@@ -1,8 +1,6 @@
 //! `environment.loads`: registered user load sources in scenario files.
 
-mod common;
-
-use common::{run, scenario_json, scratch, write_scenario};
+use super::common::{run, scenario_json, scratch, write_scenario};
 use serde_json::json;
 
 #[test]
