@@ -11,7 +11,7 @@ use kane_runtime::control::pd::{PdAttitude, PdLaw, WheelPd};
 use kane_runtime::coupled::{
     run, CoupledSystem, CoupledTolerances, InitialConditions, ReferenceSource, RunOptions,
 };
-use kane_runtime::cr3bp::{halo_orbit, Branch, Cr3bp, LibrationPoint};
+use kane_runtime::cr3bp::{halo_orbit, Branch, Cr3bp, LibrationPoint, PeriodicOrbit};
 use kane_runtime::integrate::{integrate, Dop853, Options};
 use kane_runtime::loads::user::{LoadContext, LoadSource, ModelInfo};
 use kane_runtime::loads::Environment;
@@ -31,13 +31,11 @@ fn rigid_body() -> RigidBody {
     }
 }
 
-/// The V.I rigid body about the L1 halo of Az = 5000 km with `controller`, from `orientation`
-/// at rest in `a`, sampled every 10 s for `seconds`: (t, q, u) samples.
-fn fly_controlled(
-    orientation: [f64; 4],
+/// The L1 halo of Az = 5000 km and the V.I rigid body about it with `controller`, gravity and
+/// gravity gradient.
+fn about_the_halo(
     controller: Arc<dyn LoadSource>,
-    seconds: f64,
-) -> Vec<(f64, SVector<f64, 7>, SVector<f64, 6>)> {
+) -> (PeriodicOrbit, CoupledSystem<RigidBody, 7, 6, 1>) {
     let orbit = halo_orbit(
         &Cr3bp::default(),
         LibrationPoint::L1,
@@ -52,6 +50,17 @@ fn fly_controlled(
     )
     .unwrap()
     .with_user_loads(vec![controller]);
+    (orbit, system)
+}
+
+/// The V.I rigid body about the L1 halo of Az = 5000 km with `controller`, from `orientation`
+/// at rest in `a`, sampled every 10 s for `seconds`: (t, q, u) samples.
+fn fly_controlled(
+    orientation: [f64; 4],
+    controller: Arc<dyn LoadSource>,
+    seconds: f64,
+) -> Vec<(f64, SVector<f64, 7>, SVector<f64, 6>)> {
+    let (orbit, system) = about_the_halo(controller);
     let root = RigidBody::FLOATING_ROOT.unwrap();
     let (q, u) = InitialConditions {
         orientation,
@@ -287,20 +296,7 @@ struct TiltedWheel {
 fn the_coupled_jacobian_includes_the_user_loads() {
     let info = ModelInfo::of::<RigidBody, 7, 6, 1>();
     let law = PdLaw::new(&info, 0.3, 1.1, IDENTITY, Vector3::new(0.01, 0.0, -0.02)).unwrap();
-    let orbit = halo_orbit(
-        &Cr3bp::default(),
-        LibrationPoint::L1,
-        Branch::Northern,
-        5000.0,
-    )
-    .unwrap();
-    let system = CoupledSystem::new(
-        rigid_body(),
-        Environment::default(),
-        ReferenceSource::Integrated(orbit.dynamics),
-    )
-    .unwrap()
-    .with_user_loads(vec![Arc::new(PdAttitude::new(&info, law).unwrap())]);
+    let (orbit, system) = about_the_halo(Arc::new(PdAttitude::new(&info, law).unwrap()));
     let e = euler_parameters_from_dcm(&kane_runtime::attitude::dcm_from_321([0.3, -0.2, 0.5]));
     let q = SVector::<f64, 7>::from_column_slice(&[e[0], e[1], e[2], e[3], 120.0, -40.0, 7.0]);
     let u = SVector::<f64, 6>::from_column_slice(&[0.02, -0.01, 0.03, 0.1, -0.2, 0.05]);
