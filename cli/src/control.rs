@@ -255,7 +255,10 @@ where
     M: KaneModel<NQ, NU, NB> + Sync,
 {
     check_scenario(s, reference)?;
-    let period_s = reference.period().expect("sail orbits are periodic") * t_star_s();
+    let period_s = reference
+        .period()
+        .ok_or_else(|| Error::key("control", "needs a periodic sail reference orbit"))?
+        * t_star_s();
     let segments = CoupledSegments {
         system,
         reference,
