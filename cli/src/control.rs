@@ -4,9 +4,9 @@
 
 use kane_runtime::constants::{t_star_s, L_STAR_KM};
 use kane_runtime::control::{
-    fly_station_keeping, fly_turn_and_hold, BoxHalfWidths, ControlledRun, CoupledSegments,
-    DesignModel, FiniteDifferenceSteps, Hold, Replan, SolverOptions, StationKeepingPlan,
-    TurnAndHold, TurnAndHoldPlan, MAX_PATCH_POINTS,
+    fly_station_keeping, fly_turn_and_hold, BoxHalfWidths, ControlError, ControlledRun,
+    CoupledSegments, DesignModel, FiniteDifferenceSteps, Hold, Replan, SolverOptions,
+    StationKeepingPlan, TurnAndHold, TurnAndHoldPlan, MAX_PATCH_POINTS,
 };
 use kane_runtime::coupled::{CoupledSystem, RunOptions, RunResult};
 use kane_runtime::cr3bp::{Forcing, ReferenceTrajectory, State};
@@ -269,6 +269,7 @@ where
         tolerances: opts.tolerances,
         max_steps: opts.max_steps,
         steps: FiniteDifferenceSteps::default(),
+        interrupt: opts.interrupt.clone(),
     };
     match *spec {
         ControlSpec::TurnAndHold {
@@ -325,7 +326,8 @@ where
                 iterations,
                 solver: solver(model),
             };
-            let run = fly_turn_and_hold(&segments, y0, opts, &plan, progress)?;
+            let run =
+                fly_turn_and_hold(&segments, y0, opts, &plan, progress).map_err(interrupted)?;
             let paths = turn_and_hold_paths(reference, &run, &plan)?;
             Ok((
                 run.run.clone(),
@@ -380,7 +382,8 @@ where
                 half_widths: half_widths("control.box", b)?,
                 solver: solver(model),
             };
-            let run = fly_station_keeping(&segments, y0, opts, &plan, progress)?;
+            let run =
+                fly_station_keeping(&segments, y0, opts, &plan, progress).map_err(interrupted)?;
             let paths = ControlPaths {
                 reference: reference_path(reference, run.start.0, opts.t_end)?,
                 start: km(&run.start.1),
@@ -396,6 +399,17 @@ where
                 report("station_keeping", model, &plan.half_widths, &run, paths),
             ))
         }
+    }
+}
+
+/// An interrupt during a design is the program's interrupt (exit status 130), with nothing
+/// written.
+fn interrupted(e: ControlError) -> Error {
+    match e {
+        ControlError::Interrupted => Error::Interrupted(
+            "during the turn-and-hold design in the coupled model; nothing written".into(),
+        ),
+        e => Error::Control(e),
     }
 }
 

@@ -59,3 +59,52 @@ fn sigint_leaves_a_complete_partial_result() {
     assert!(rows >= 1);
     assert!(s["final_time_s"].as_f64().unwrap() < 36000.0 * 86400.0);
 }
+
+#[test]
+fn sigint_during_a_coupled_design_ends_it_promptly() {
+    let dir = scratch("sigint-design");
+    // The coupled design of the spinning sail: minutes of coupled runs in a test build.
+    let scenario = write_scenario(&dir, "design", &scenario_json("v6_control_coupled_0p2"));
+    let out = dir.join("out");
+    let child = kane()
+        .args([
+            "run",
+            &scenario,
+            "--out",
+            out.to_str().unwrap(),
+            "--no-plots",
+        ])
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let staging = dir.join(format!(".out.partial-{}", child.id()));
+    let started = std::time::Instant::now();
+    while !staging.exists() && started.elapsed() < Duration::from_secs(60) {
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    // The uncorrected flight to 0.2 rev takes well under this; then the design runs.
+    std::thread::sleep(Duration::from_secs(4));
+    let status = std::process::Command::new("sh")
+        .args(["-c", &format!("kill -INT {}", child.id())])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let signalled = std::time::Instant::now();
+    let o = wait(child, Duration::from_secs(60));
+    assert_eq!(o.code, Some(130), "{o:?}");
+    assert!(
+        o.error_line().contains("during the turn-and-hold design"),
+        "{o:?}"
+    );
+    assert!(!out.exists(), "nothing written");
+    // Every coupled run of the design checks the flag: the program ends within seconds, not
+    // after the design's minutes.
+    assert!(
+        signalled.elapsed() < Duration::from_secs(20),
+        "{:?}",
+        signalled.elapsed()
+    );
+    assert!(!staging.exists());
+}

@@ -22,6 +22,9 @@
 //! run, and the sensitivities are central finite differences of whole coupled propagations
 //! (18 runs per segment, in parallel).
 
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc as Shared;
+
 use nalgebra::{Matrix3, Matrix6, Matrix6x3, SVector, Vector3};
 use rayon::prelude::*;
 
@@ -201,6 +204,9 @@ pub struct CoupledSegments<
     pub max_steps: usize,
     /// Central-difference steps of the sensitivities.
     pub steps: FiniteDifferenceSteps,
+    /// Checked by every coupled run: once set, a segment ends with
+    /// [`ControlError::Interrupted`] (a signal handler sets it).
+    pub interrupt: Option<Shared<AtomicBool>>,
 }
 
 impl<M, const NQ: usize, const NU: usize, const NB: usize, const NX: usize>
@@ -258,9 +264,12 @@ where
             max_delta_m: None,
             rectify_above_m: None,
             max_steps: self.max_steps,
-            interrupt: None,
+            interrupt: self.interrupt.clone(),
         };
         let result = run(self.system, y0, &opts, &mut |_| {})?;
+        if matches!(result.stop, StopReason::Interrupted { .. }) {
+            return Err(ControlError::Interrupted);
+        }
         if result.stop != StopReason::Finished {
             return Err(ControlError::Segment(format!(
                 "a coupled segment from t = {:.1} s ended early: {:?}",

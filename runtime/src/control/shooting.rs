@@ -171,6 +171,9 @@ pub enum ControlError {
         /// Patch spacing (s).
         spacing_s: f64,
     },
+    /// The interrupt flag was set during a design in the coupled model.
+    #[error("interrupted during the turn-and-hold design")]
+    Interrupted,
     /// A coupled-model segment ended before its end time (collision, step budget, ...).
     #[error("{0}")]
     Segment(String),

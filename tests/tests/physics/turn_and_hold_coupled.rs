@@ -72,6 +72,7 @@ fn coupled_segments_of_a_spherical_sail_reproduce_the_decoupled_model() {
         tolerances,
         max_steps: 1_000_000,
         steps: FiniteDifferenceSteps::default(),
+        interrupt: None,
     };
     let (t0, t1) = (0.35 * period, 0.40 * period);
     let mut s0: State = reference.state(t0).unwrap();
