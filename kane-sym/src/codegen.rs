@@ -289,17 +289,21 @@ fn kinematics_roots(eq: &Equations) -> Vec<Id> {
     roots
 }
 
-/// Operation counts of each generated function, after common-subexpression elimination.
-pub fn operations(eq: &Equations, jac: &JacobianEquations) -> Operations {
+/// Operation counts of each generated function, after common-subexpression elimination (the
+/// Jacobian's zero without a symbolic one: `jacobian = false` takes differences at run time).
+pub fn operations(eq: &Equations, jac: Option<&JacobianEquations>) -> Operations {
     let g = &eq.graph;
     let a: Vec<Id> = eq.mass_matrix.iter().flatten().copied().collect();
     let mut all = eq.qdot.clone();
     all.extend(&eq.udot);
-    let mut with_jacobian = all.clone();
-    with_jacobian.extend(kinematics_roots(eq));
-    with_jacobian.extend(jac.roots());
+    let jacobian = jac.map_or(OpCounts::default(), |jac| {
+        let mut with_jacobian = all.clone();
+        with_jacobian.extend(kinematics_roots(eq));
+        with_jacobian.extend(jac.roots());
+        g.op_counts(&with_jacobian)
+    });
     Operations {
-        jacobian: g.op_counts(&with_jacobian),
+        jacobian,
         qdot: g.op_counts(&eq.qdot),
         mass_matrix: g.op_counts(&a),
         forcing: g.op_counts(&eq.forcing),
@@ -397,7 +401,7 @@ fn load_input(model: &Model, s: Symbol, loads: TokenStream) -> TokenStream {
 struct Emit<'a> {
     model: &'a Model,
     eq: &'a Equations,
-    jac: &'a JacobianEquations,
+    jac: Option<&'a JacobianEquations>,
     /// For each node, whether it depends on a load input.
     depends: Vec<bool>,
     nq: usize,
@@ -546,7 +550,23 @@ impl Emit<'_> {
     /// the loads closure and the loads' Jacobian chained numerically afterwards.
     fn jacobian_fn(&self) -> TokenStream {
         let (rt, nq, nu, nb) = (runtime(), self.nq, self.nu, self.nb);
-        let jac = self.jac;
+        let (loads_ty, lj_ty, na) = (self.loads_type(), self.loads_jacobian_type(), self.na);
+        let na_arg = actuator_argument(na);
+        let signature = quote! {
+            fn derivatives_with_jacobian<F>(&self, q: &#rt::nalgebra::SVector<f64, #nq>, u: &#rt::nalgebra::SVector<f64, #nu>, loads: F)
+                -> (#rt::nalgebra::SVector<f64, #nq>, #rt::nalgebra::SVector<f64, #nu>, #rt::Jacobian<#nq, #nu, #nb #na_arg>)
+            where
+                F: ::core::ops::FnOnce(&[#rt::BodyKinematics; #nb], &[#rt::KinematicsJacobian<#nq, #nu>; #nb])
+                    -> (#loads_ty, ::core::option::Option<#lj_ty>),
+        };
+        let Some(jac) = self.jac else {
+            return quote! {
+                #signature
+                {
+                    #rt::differences::derivatives_with_jacobian(self, q, u, loads)
+                }
+            };
+        };
         let mut roots = self.value_roots();
         roots.extend(jac.roots());
         let (mut code, before) = self.staged(&roots);
@@ -568,8 +588,6 @@ impl Emit<'_> {
             })
             .collect();
         let after = code.statements(&|id| self.depends[id.index()], &|s| self.bind_loads(s));
-        let (loads_ty, lj_ty, na) = (self.loads_type(), self.loads_jacobian_type(), self.na);
-        let na_arg = actuator_argument(na);
         let joint_chain = (na > 0).then(|| {
             quote! {
                 __udot_q += __udot_joint * __lj.joint_q;
@@ -594,11 +612,7 @@ impl Emit<'_> {
         let forces: Vec<TokenStream> = (0..nb).map(|b| load_block(b, 0)).collect();
         let torques: Vec<TokenStream> = (0..nb).map(|b| load_block(b, 3)).collect();
         quote! {
-            fn derivatives_with_jacobian<F>(&self, q: &#rt::nalgebra::SVector<f64, #nq>, u: &#rt::nalgebra::SVector<f64, #nu>, loads: F)
-                -> (#rt::nalgebra::SVector<f64, #nq>, #rt::nalgebra::SVector<f64, #nu>, #rt::Jacobian<#nq, #nu, #nb #na_arg>)
-            where
-                F: ::core::ops::FnOnce(&[#rt::BodyKinematics; #nb], &[#rt::KinematicsJacobian<#nq, #nu>; #nb])
-                    -> (#loads_ty, ::core::option::Option<#lj_ty>),
+            #signature
             {
                 #before
                 let __kinematics: [#rt::BodyKinematics; #nb] = #kin;
@@ -732,7 +746,7 @@ fn floating_root_tokens(model: &Model) -> TokenStream {
 /// The `impl KaneModel for ...` of a model (and `ModelSizes`, `Default`), one generated function
 /// per [`Emit`] method. The Jacobian is derived here, on `eq`'s graph (new nodes only).
 pub fn generate(model: &Model, eq: &mut Equations) -> Generated {
-    let jac = derive_jacobian(eq);
+    let jac = model.symbolic_jacobian.then(|| derive_jacobian(eq));
     let eq = &*eq;
     let rt = runtime();
     let ident = &model.ident;
@@ -740,7 +754,7 @@ pub fn generate(model: &Model, eq: &mut Equations) -> Generated {
     let na = model.actuators.len();
     let na_arg = actuator_argument(na);
     let actuators = &model.actuators;
-    let ops = operations(eq, &jac);
+    let ops = operations(eq, jac.as_ref());
     let text = equations_text(model, eq, &ops);
     let name = ident.to_string();
     let q_names = &model.q_names;
@@ -769,7 +783,7 @@ pub fn generate(model: &Model, eq: &mut Equations) -> Generated {
     let emit = Emit {
         model,
         eq,
-        jac: &jac,
+        jac: jac.as_ref(),
         depends: input_dependence(&eq.graph),
         nq,
         nu,

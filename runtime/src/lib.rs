@@ -23,6 +23,7 @@ pub mod constants;
 pub mod control;
 pub mod coupled;
 pub mod cr3bp;
+pub mod differences;
 pub mod display;
 pub mod integrate;
 pub mod loads;

@@ -697,6 +697,7 @@ pub fn analyse(cx: &mut Ctxt, item: &ItemStruct, decls: Declarations) -> Option<
         u_names: names.u,
         constants: names.constants,
         actuators: names.actuators,
+        symbolic_jacobian: decls.jacobian,
     })
 }
 

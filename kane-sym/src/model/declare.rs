@@ -238,6 +238,8 @@ pub struct Declarations {
     pub bodies: Vec<BodyDecl>,
     /// Every `joint(..)`, in declaration order.
     pub joints: Vec<JointDecl>,
+    /// `jacobian = false`: no symbolic Jacobian (central differences instead); default true.
+    pub jacobian: bool,
 }
 
 /// Keyed arguments of one call, checked against the keys that call accepts.
@@ -873,9 +875,10 @@ fn joint(cx: &mut Ctxt, name: &Ident, args: &[Arg]) -> Option<JointDecl> {
     })
 }
 
-const TOP_KEYS: &[&str] = &["reference", "root"];
+const TOP_KEYS: &[&str] = &["reference", "root", "jacobian"];
 const TOP_CALLS: &[&str] = &["body", "joint"];
-const EXPECTED: &str = "expected `reference = ..`, `root = ..`, `body(..)` or `joint(..)`";
+const EXPECTED: &str =
+    "expected `reference = ..`, `root = ..`, `jacobian = ..`, `body(..)` or `joint(..)`";
 
 /// Interprets the attribute. Errors go to `cx`; what could be understood is returned.
 pub fn declarations(cx: &mut Ctxt, attr: &Attribute) -> Declarations {
@@ -885,6 +888,7 @@ pub fn declarations(cx: &mut Ctxt, attr: &Attribute) -> Declarations {
     let mut joints = Vec::new();
     let mut seen_reference = false;
     let mut seen_root = false;
+    let mut jacobian: Option<bool> = None;
     for arg in &attr.args {
         match (&arg.key, &arg.value) {
             (Some(key), term) => {
@@ -907,6 +911,21 @@ pub fn declarations(cx: &mut Ctxt, attr: &Attribute) -> Declarations {
                             cx.error_spanned(key, "duplicate `reference`");
                         } else {
                             reference_decl = Some(reference(cx, term));
+                        }
+                    }
+                    Some("jacobian") => {
+                        let value = match term {
+                            Term::Ident(v) if v == "true" => Some(true),
+                            Term::Ident(v) if v == "false" => Some(false),
+                            other => {
+                                cx.error_at(other.span(), "expected `true` or `false`");
+                                None
+                            }
+                        };
+                        if jacobian.is_some() {
+                            cx.error_spanned(key, "duplicate `jacobian`");
+                        } else {
+                            jacobian = value.or(Some(true));
                         }
                     }
                     Some(_) => {
@@ -953,5 +972,6 @@ pub fn declarations(cx: &mut Ctxt, attr: &Attribute) -> Declarations {
         root: root_decl,
         bodies,
         joints,
+        jacobian: jacobian.unwrap_or(true),
     }
 }

@@ -234,4 +234,7 @@ pub struct Model {
     pub constants: Vec<f64>,
     /// Names of the joint actuator inputs, in declaration order.
     pub actuators: Vec<String>,
+    /// Whether `derivatives_with_jacobian` is derived symbolically (the default) or, with
+    /// `jacobian = false`, taken by central differences at run time.
+    pub symbolic_jacobian: bool,
 }

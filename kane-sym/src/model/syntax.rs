@@ -128,6 +128,13 @@ impl Parse for Arg {
 
 fn parse_number(input: ParseStream, negative: bool, minus: Option<Span>) -> syn::Result<Term> {
     let lit: syn::Lit = input.parse()?;
+    if let (syn::Lit::Bool(b), false) = (&lit, negative) {
+        // `true` / `false` (switches such as `jacobian = false`) read as names.
+        return Ok(Term::Ident(Ident::new(
+            if b.value { "true" } else { "false" },
+            b.span,
+        )));
+    }
     let (digits, span) = match &lit {
         syn::Lit::Int(i) if i.suffix().is_empty() || i.suffix() == "f64" => {
             (i.base10_digits().to_string(), i.span())

@@ -4,6 +4,7 @@
 mod coupled;
 mod guards;
 mod jacobian;
+mod jacobian_by_differences;
 mod joint_forces;
 mod lagrange_chains;
 mod mass_scaling;
