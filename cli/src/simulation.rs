@@ -9,14 +9,14 @@ use kane_runtime::attitude::{
     angles_321, angles_323, dcm_from_321, dcm_from_323, dcm_from_euler_parameters,
     euler_parameters_from_dcm, normalized_euler_parameters, Unwrapper,
 };
-use kane_runtime::constants::{omega_rad_s, t_star_s, L_STAR_KM, SUNLIGHT_RATE};
+use kane_runtime::constants::{omega_rad_s, t_star_s, L_STAR_KM};
 use kane_runtime::coupled::{
     monitor::euler_norm_error, run, CoupledSystem, CoupledTolerances, InitialConditions,
     ReferenceSource, RunOptions, RunResult, Sample, StopReason, Translation,
 };
 use kane_runtime::cr3bp::{
-    halo_orbit, lyapunov_orbit, sail_orbit, Branch, Cr3bp, Dynamics, LibrationPoint, PeriodicOrbit,
-    ReferenceTrajectory, State,
+    halo_orbit, lyapunov_orbit, sail_orbit, sunlight_frame_rate_rad_s, Branch, Cr3bp, Dynamics,
+    LibrationPoint, PeriodicOrbit, ReferenceTrajectory, State,
 };
 use kane_runtime::loads::user::{LoadContext, LoadSource, ModelInfo};
 use kane_runtime::loads::{Environment, SailEnvironment};
@@ -460,8 +460,7 @@ fn angular_velocity(s: &Scenario, e: &[f64; 4]) -> Result<Vector3<f64>, Error> {
     let mut omega_ab = specified_rates(s)?;
     if s.initial.angular_velocity.track_sunlight {
         // The sunlight frame turns at -W_l about a3 relative to a.
-        let l_rate = Vector3::new(0.0, 0.0, -SUNLIGHT_RATE / t_star_s());
-        omega_ab += dcm_from_euler_parameters(e).transpose() * l_rate;
+        omega_ab += dcm_from_euler_parameters(e).transpose() * sunlight_frame_rate_rad_s();
     }
     Ok(omega_ab)
 }

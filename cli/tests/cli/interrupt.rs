@@ -8,6 +8,45 @@ use std::time::Duration;
 
 use super::common::*;
 
+/// Starts `kane run SCENARIO --out OUT --no-plots`, waits until its staging directory exists
+/// (the interrupt handler is installed just after) and then `settle` more, sends SIGINT with
+/// the shell's own `kill` (no kill binary needed), and returns the outcome, the time from the
+/// signal to the end, and the staging directory.
+fn interrupt_run(
+    dir: &std::path::Path,
+    scenario: &str,
+    out: &std::path::Path,
+    settle: Duration,
+) -> (Outcome, Duration, std::path::PathBuf) {
+    let child = kane()
+        .args([
+            "run",
+            scenario,
+            "--out",
+            out.to_str().unwrap(),
+            "--no-plots",
+        ])
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let staging = dir.join(format!(".out.partial-{}", child.id()));
+    let started = std::time::Instant::now();
+    while !staging.exists() && started.elapsed() < Duration::from_secs(60) {
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    std::thread::sleep(settle);
+    let status = std::process::Command::new("sh")
+        .args(["-c", &format!("kill -INT {}", child.id())])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let signalled = std::time::Instant::now();
+    let o = wait(child, Duration::from_secs(60));
+    (o, signalled.elapsed(), staging)
+}
+
 #[test]
 fn sigint_leaves_a_complete_partial_result() {
     let dir = scratch("sigint");
@@ -19,34 +58,8 @@ fn sigint_leaves_a_complete_partial_result() {
     v["output"] = serde_json::json!({"interval_s": 86400});
     let scenario = write_scenario(&dir, "long", &v);
     let out = dir.join("out");
-    let child = kane()
-        .args([
-            "run",
-            &scenario,
-            "--out",
-            out.to_str().unwrap(),
-            "--no-plots",
-        ])
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    // The staging directory appears just before the handler is installed and the integration
-    // starts; then give it a moment.
-    let staging = dir.join(format!(".out.partial-{}", child.id()));
-    let started = std::time::Instant::now();
-    while !staging.exists() && started.elapsed() < Duration::from_secs(60) {
-        std::thread::sleep(Duration::from_millis(10));
-    }
-    std::thread::sleep(Duration::from_millis(800));
-    // The shell's own `kill`, so no kill binary is needed.
-    let status = std::process::Command::new("sh")
-        .args(["-c", &format!("kill -INT {}", child.id())])
-        .status()
-        .unwrap();
-    assert!(status.success());
-    let o = wait(child, Duration::from_secs(60));
+    // The integration starts just after the handler; give it a moment.
+    let (o, _, _) = interrupt_run(&dir, &scenario, &out, Duration::from_millis(800));
     assert_eq!(o.code, Some(130), "{o:?}");
     assert!(o.error_line().contains("interrupted"), "{o:?}");
     let s = summary(&out);
@@ -66,33 +79,8 @@ fn sigint_during_a_coupled_design_ends_it_promptly() {
     // The coupled design of the spinning sail: minutes of coupled runs in a test build.
     let scenario = write_scenario(&dir, "design", &scenario_json("v6_control_coupled_0p2"));
     let out = dir.join("out");
-    let child = kane()
-        .args([
-            "run",
-            &scenario,
-            "--out",
-            out.to_str().unwrap(),
-            "--no-plots",
-        ])
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let staging = dir.join(format!(".out.partial-{}", child.id()));
-    let started = std::time::Instant::now();
-    while !staging.exists() && started.elapsed() < Duration::from_secs(60) {
-        std::thread::sleep(Duration::from_millis(10));
-    }
-    // The uncorrected flight to 0.2 rev takes well under this; then the design runs.
-    std::thread::sleep(Duration::from_secs(4));
-    let status = std::process::Command::new("sh")
-        .args(["-c", &format!("kill -INT {}", child.id())])
-        .status()
-        .unwrap();
-    assert!(status.success());
-    let signalled = std::time::Instant::now();
-    let o = wait(child, Duration::from_secs(60));
+    // The uncorrected flight to 0.2 rev takes well under 4 s; then the design runs.
+    let (o, after_signal, staging) = interrupt_run(&dir, &scenario, &out, Duration::from_secs(4));
     assert_eq!(o.code, Some(130), "{o:?}");
     assert!(
         o.error_line().contains("during the turn-and-hold design"),
@@ -101,10 +89,6 @@ fn sigint_during_a_coupled_design_ends_it_promptly() {
     assert!(!out.exists(), "nothing written");
     // Every coupled run of the design checks the flag: the program ends within seconds, not
     // after the design's minutes.
-    assert!(
-        signalled.elapsed() < Duration::from_secs(20),
-        "{:?}",
-        signalled.elapsed()
-    );
+    assert!(after_signal < Duration::from_secs(20), "{after_signal:?}");
     assert!(!staging.exists());
 }

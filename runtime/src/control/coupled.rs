@@ -32,11 +32,11 @@ use super::segments::SegmentModel;
 use super::shooting::ControlError;
 use super::turn_and_hold::{sunlight_frame, Arc};
 use crate::attitude::euler_parameters_from_dcm;
-use crate::constants::{t_star_s, L_STAR_M, SUNLIGHT_RATE};
+use crate::constants::{t_star_s, L_STAR_M};
 use crate::coupled::{
     run, CoupledError, CoupledSystem, InitialConditions, RunOptions, StopReason, Translation,
 };
-use crate::cr3bp::{ReferenceTrajectory, State};
+use crate::cr3bp::{sunlight_frame_rate_rad_s, ReferenceTrajectory, State};
 use crate::integrate::Tolerances;
 use crate::model::KaneModel;
 
@@ -70,8 +70,7 @@ impl Hold {
     /// omega^{a b} after a turn to the orientation `c_ab`, root-frame components (rad/s): the
     /// sunlight frame's rate relative to `a` (-W_l about a3) plus the hold rates.
     pub fn angular_velocity(&self, c_ab: &Matrix3<f64>) -> Vector3<f64> {
-        let l_rate = Vector3::new(0.0, 0.0, -SUNLIGHT_RATE / t_star_s());
-        c_ab.transpose() * l_rate + self.rates_relative_to_l
+        c_ab.transpose() * sunlight_frame_rate_rad_s() + self.rates_relative_to_l
     }
 }
 

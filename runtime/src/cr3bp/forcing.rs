@@ -11,6 +11,12 @@ pub fn sunlight_direction(t: f64) -> Vector3<f64> {
     Vector3::new(c, -s, 0.0)
 }
 
+/// omega^{a l}: the sunlight frame's angular velocity relative to the rotating frame `a`,
+/// -W_l/t* about a3, `a` components (rad/s).
+pub fn sunlight_frame_rate_rad_s() -> Vector3<f64> {
+    Vector3::new(0.0, 0.0, -SUNLIGHT_RATE / crate::constants::t_star_s())
+}
+
 /// An ideal two-sided sail with its normal fixed in the sunlight frame `l`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sail {

@@ -11,7 +11,7 @@ pub mod linear;
 pub mod variational;
 
 pub use dynamics::{Cr3bp, State};
-pub use forcing::{sunlight_direction, Forcing, Sail};
+pub use forcing::{sunlight_direction, sunlight_frame_rate_rad_s, Forcing, Sail};
 pub use libration::{LibrationPoint, UnknownPoint};
 pub use linear::LinearModes;
 pub use variational::{Dynamics, Stm, StmAc};
