@@ -11,9 +11,10 @@ use kane_models::{RigidBody, TwoBody};
 use kane_runtime::nalgebra::{SVector, Vector3};
 use kane_runtime::{KaneModel, Loads};
 
-/// One record: the model with its parameters, the state and the loads.
-struct Case<M, const NQ: usize, const NU: usize, const NB: usize> {
+/// One record: the model with its parameters (and their constants), the state and the loads.
+struct Case<M: KaneModel<NQ, NU, NB>, const NQ: usize, const NU: usize, const NB: usize> {
     model: M,
+    constants: M::Constants,
     q: SVector<f64, NQ>,
     u: SVector<f64, NU>,
     loads: Loads<NB>,
@@ -51,6 +52,7 @@ where
             let l = &r[NQ + NU + params.len() + 1..];
             let v = |i: usize| Vector3::new(l[i], l[i + 1], l[i + 2]);
             Case {
+                constants: model.constants(),
                 model,
                 q: SVector::from_column_slice(&r[..NQ]),
                 u: SVector::from_column_slice(&r[NQ..NQ + NU]),
@@ -80,6 +82,20 @@ fn ring<M, const NQ: usize, const NU: usize, const NB: usize>(
                 k.model
                     .derivatives(black_box(&k.q), black_box(&k.u), |_| k.loads),
             )
+        })
+    });
+    // The same with each record's parameter-only quantities prepared once, as an integrator
+    // over a trajectory uses them.
+    c.bench_function(&format!("{name}_prepared"), |b| {
+        b.iter(|| {
+            let k = &cases[i & 63];
+            i = i.wrapping_add(1);
+            black_box(k.model.derivatives_prepared(
+                black_box(&k.constants),
+                black_box(&k.q),
+                black_box(&k.u),
+                |_| k.loads,
+            ))
         })
     });
 }

@@ -792,12 +792,12 @@ where
     let sources = user_loads::<M, NQ, NU, NB>(s, loads)?;
     let system = CoupledSystem::new(model, environment(s)?, source)?.with_user_loads(sources);
     let (joint_q, joint_u) = joint_state::<M, NQ, NU, NB>(s)?;
-    let (q0, u0) = initial_conditions(s)?.state(&system.model, &root, joint_q, joint_u);
+    let (q0, u0) = initial_conditions(s)?.state(system.model(), &root, joint_q, joint_u);
     let y0 = system.join::<NX>(&refr.state0, &q0, &u0)?;
     // A singular start (a body at a primary's center, a singular mass matrix) is named here,
     // not reported as an integration failure at t = 0.
     check_state(
-        &system.model,
+        system.model(),
         [refr.state0[0], refr.state0[1], refr.state0[2]],
         &q0,
         &u0,
@@ -948,7 +948,7 @@ where
     if system.user_loads.is_empty() {
         return Vec::new();
     }
-    let kinematics = system.model.kinematics(&smp.q, &smp.u);
+    let kinematics = system.model().kinematics(&smp.q, &smp.u);
     let ctx = LoadContext {
         t: smp.t,
         reference: &smp.reference,

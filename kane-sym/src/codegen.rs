@@ -8,11 +8,12 @@
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 
-use crate::expr::{Graph, Id, Node, OpCounts, Rational, Symbol, SymbolKind};
+use crate::expr::{term_groups, Graph, Id, Node, OpCounts, Rational, Symbol, SymbolKind};
 use crate::frames::{Mat3, Vec3};
 use crate::jacobian::{derive_jacobian, JacobianEquations};
 use crate::kane::Equations;
 use crate::model::{JointAxis, JointKind, Model, Reference, ValueRef};
+use crate::prepare::{Constant, Prepared, Reach};
 
 /// The path the generated code uses for the runtime crate.
 fn runtime() -> TokenStream {
@@ -54,6 +55,8 @@ struct Code<'a> {
     live: Vec<bool>,
     recip: Vec<bool>,
     emitted: Vec<bool>,
+    /// In a prepared evaluation: which values and reciprocals are read from `__constants`.
+    prepared: Option<&'a Prepared>,
 }
 
 impl<'a> Code<'a> {
@@ -66,7 +69,51 @@ impl<'a> Code<'a> {
             emitted: vec![false; g.len()],
             live,
             recip,
+            prepared: None,
         }
+    }
+
+    /// Code for `roots` reading the parameter-only values of `prepared` from `__constants`.
+    fn prepared(g: &'a Graph, model: &'a Model, prepared: &'a Prepared, roots: &[Id]) -> Code<'a> {
+        let Reach { live, recip } = prepared.reach(g, roots);
+        Code {
+            g,
+            model,
+            emitted: vec![false; g.len()],
+            live,
+            recip,
+            prepared: Some(prepared),
+        }
+    }
+
+    /// The constants-array element holding node `id`'s value or reciprocal, in a prepared
+    /// evaluation.
+    fn constant_slot(&self, id: Id, reciprocal: bool) -> Option<TokenStream> {
+        let c = if reciprocal {
+            Constant::Reciprocal(id)
+        } else {
+            Constant::Value(id)
+        };
+        let k = self.prepared?.slot(c)?;
+        Some(quote!(__constants[#k]))
+    }
+
+    /// The order of the `let`s: the values read from the constants first (they may be new
+    /// nodes, with ids after their users'), then by id, children before parents.
+    fn order(&self) -> Vec<usize> {
+        let Some(p) = self.prepared else {
+            return (0..self.g.len()).collect();
+        };
+        let hoisted = |i: usize| {
+            let id = Id::from_index(i);
+            self.live[i]
+                && (p.slot(Constant::Value(id)).is_some()
+                    || p.slot(Constant::Reciprocal(id)).is_some())
+        };
+        let (mut first, rest): (Vec<usize>, Vec<usize>) =
+            (0..self.g.len()).partition(|&i| hoisted(i));
+        first.extend(rest);
+        first
     }
 
     fn operand(&self, id: Id) -> TokenStream {
@@ -88,16 +135,31 @@ impl<'a> Code<'a> {
             Node::Num(_) | Node::Sym(_) => self.operand(id),
             Node::Add { terms, constant } => {
                 let mut out = TokenStream::new();
-                for (k, &(t, c)) in terms.iter().enumerate() {
-                    let x = self.operand(t);
-                    let mag = c.abs();
-                    let term = if mag.is_one() {
-                        x
-                    } else {
-                        let m = literal(mag);
-                        quote!(#m * #x)
+                for (k, group) in term_groups(terms).iter().enumerate() {
+                    let mut body = TokenStream::new();
+                    let unit = group.magnitude.is_one();
+                    for (i, &(t, minus)) in group.terms.iter().enumerate() {
+                        let x = self.operand(t);
+                        // Unit coefficients are not factored: each term keeps its own sign.
+                        let minus = if unit { minus != group.negative } else { minus };
+                        body.extend(match (i, minus) {
+                            (0, _) => x,
+                            (_, false) => quote!(+ #x),
+                            (_, true) => quote!(- #x),
+                        });
+                    }
+                    let term = match (unit, group.terms.len()) {
+                        (true, _) => body,
+                        (false, 1) => {
+                            let m = literal(group.magnitude);
+                            quote!(#m * #body)
+                        }
+                        (false, _) => {
+                            let m = literal(group.magnitude);
+                            quote!(#m * (#body))
+                        }
                     };
-                    out.extend(match (k, c.is_negative()) {
+                    out.extend(match (k, group.negative) {
                         (0, false) => term,
                         (0, true) => quote!(-#term),
                         (_, false) => quote!(+ #term),
@@ -115,6 +177,10 @@ impl<'a> Code<'a> {
                 out
             }
             Node::Mul(factors) => {
+                let factors = match self.prepared {
+                    Some(p) => p.factors(self.g, id),
+                    None => factors,
+                };
                 let mut items = Vec::new();
                 for &(f, p) in factors.iter() {
                     let x = if p > 0 {
@@ -154,7 +220,7 @@ impl<'a> Code<'a> {
         bind: &dyn Fn(Symbol) -> TokenStream,
     ) -> TokenStream {
         let mut lets: Vec<(proc_macro2::Ident, TokenStream)> = Vec::new();
-        for i in 0..self.g.len() {
+        for i in self.order() {
             let id = Id::from_index(i);
             if !self.live[i] || self.emitted[i] || !select(id) {
                 continue;
@@ -163,11 +229,19 @@ impl<'a> Code<'a> {
             match self.g.node(id) {
                 Node::Num(_) => {}
                 Node::Sym(s) => lets.push((leaf_ident(self.model, *s), bind(*s))),
-                _ => lets.push((format_ident!("t{i}"), self.expression(id))),
+                _ => lets.push((
+                    format_ident!("t{i}"),
+                    self.constant_slot(id, false)
+                        .unwrap_or_else(|| self.expression(id)),
+                )),
             }
             if self.recip[i] {
                 let x = self.operand(id);
-                lets.push((format_ident!("r{i}"), quote!(1.0f64 / #x)));
+                lets.push((
+                    format_ident!("r{i}"),
+                    self.constant_slot(id, true)
+                        .unwrap_or_else(|| quote!(1.0f64 / #x)),
+                ));
             }
         }
         declare(&lets)
@@ -261,7 +335,8 @@ pub struct Generated {
     pub operations: Operations,
 }
 
-/// Operation counts per generated function.
+/// Operation counts per generated function, per evaluation (the parameter-only values read from
+/// the constants), and of the constants once.
 #[derive(Clone, Copy, Debug)]
 pub struct Operations {
     /// q' = f(q, u).
@@ -272,10 +347,34 @@ pub struct Operations {
     pub forcing: OpCounts,
     /// The per-body kinematics the loads need.
     pub kinematics: OpCounts,
-    /// q' and u' together, with the LDL^T solve.
+    /// q' and u' together, with the LDL^T solve, per prepared evaluation (the parameter-only
+    /// values read from the constants).
     pub derivatives: OpCounts,
+    /// `constants()`: the parameter-only values, once per model.
+    pub constants: OpCounts,
     /// `derivatives_with_jacobian`: the values and every Jacobian block.
     pub jacobian: OpCounts,
+}
+
+/// q', u', and the kinematics, roots of the value computation.
+fn value_roots(eq: &Equations) -> Vec<Id> {
+    let mut roots = eq.qdot.clone();
+    roots.extend(&eq.udot);
+    roots.extend(kinematics_roots(eq));
+    roots
+}
+
+/// The roots of every generated function of the state: the values, the Jacobian, A, w and the
+/// spring energy (their parameter-only parts are one constants array).
+fn state_roots(eq: &Equations, jac: Option<&JacobianEquations>) -> Vec<Id> {
+    let mut roots = value_roots(eq);
+    roots.extend(eq.mass_matrix.iter().flatten());
+    roots.extend(&eq.forcing);
+    roots.push(eq.spring_energy);
+    if let Some(jac) = jac {
+        roots.extend(jac.roots());
+    }
+    roots
 }
 
 fn kinematics_roots(eq: &Equations) -> Vec<Id> {
@@ -291,8 +390,14 @@ fn kinematics_roots(eq: &Equations) -> Vec<Id> {
 
 /// Operation counts of each generated function, after common-subexpression elimination (the
 /// Jacobian's zero without a symbolic one: `jacobian = false` takes differences at run time).
-pub fn operations(eq: &Equations, jac: Option<&JacobianEquations>) -> Operations {
+/// `prepared` is the models' parameter-only part ([`state_roots`]), whose constants are counted.
+pub fn operations(
+    eq: &Equations,
+    jac: Option<&JacobianEquations>,
+    prepared: &Prepared,
+) -> Operations {
     let g = &eq.graph;
+    let count = |roots: &[Id]| prepared.op_counts(g, roots);
     let a: Vec<Id> = eq.mass_matrix.iter().flatten().copied().collect();
     let mut all = eq.qdot.clone();
     all.extend(&eq.udot);
@@ -300,15 +405,16 @@ pub fn operations(eq: &Equations, jac: Option<&JacobianEquations>) -> Operations
         let mut with_jacobian = all.clone();
         with_jacobian.extend(kinematics_roots(eq));
         with_jacobian.extend(jac.roots());
-        g.op_counts(&with_jacobian)
+        count(&with_jacobian)
     });
     Operations {
         jacobian,
-        qdot: g.op_counts(&eq.qdot),
-        mass_matrix: g.op_counts(&a),
-        forcing: g.op_counts(&eq.forcing),
-        kinematics: g.op_counts(&kinematics_roots(eq)),
-        derivatives: g.op_counts(&all),
+        qdot: count(&eq.qdot),
+        mass_matrix: count(&a),
+        forcing: count(&eq.forcing),
+        kinematics: count(&kinematics_roots(eq)),
+        derivatives: count(&all),
+        constants: prepared.constants_op_counts(g),
     }
 }
 
@@ -349,7 +455,7 @@ pub fn equations_text(model: &Model, eq: &Equations, ops: &Operations) -> String
         outputs.push((format!("w[{u}]"), eq.forcing[k]));
     }
     format!(
-        "# Kane's equations of {}\n# q = ({}), u = ({}), bodies = ({})\n# q': {}\n# A: {}\n# w: {}\n# kinematics: {}\n# q' and u' with the LDL^T solve: {}\n{}",
+        "# Kane's equations of {}\n# q = ({}), u = ({}), bodies = ({})\n# q': {}\n# A: {}\n# w: {}\n# kinematics: {}\n# q' and u' with the LDL^T solve: {}\n# constants (once per model): {}\n{}",
         model.ident,
         model.q_names.join(", "),
         model.u_names.join(", "),
@@ -359,6 +465,7 @@ pub fn equations_text(model: &Model, eq: &Equations, ops: &Operations) -> String
         ops.forcing,
         ops.kinematics,
         ops.derivatives,
+        ops.constants,
         g.listing(&outputs),
     )
 }
@@ -401,6 +508,8 @@ fn load_input(model: &Model, s: Symbol, loads: TokenStream) -> TokenStream {
 struct Emit<'a> {
     model: &'a Model,
     eq: &'a Equations,
+    /// The prepared evaluation of the value roots (q', u', the kinematics).
+    prepared: &'a Prepared,
     jac: Option<&'a JacobianEquations>,
     /// For each node, whether it depends on a load input.
     depends: Vec<bool>,
@@ -430,7 +539,23 @@ impl Emit<'_> {
     }
 
     /// Straight-line code for `roots` with every leaf bound by [`bind_state`].
+    /// Straight-line code for `roots`, the parameter-only values read from `__constants`
+    /// (bound first from `self.constants()`).
     fn code(&self, roots: &[Id]) -> (Code<'_>, TokenStream) {
+        let mut code = Code::prepared(&self.eq.graph, self.model, self.prepared, roots);
+        let mut body = self.bind_constants();
+        body.extend(code.statements(&|_| true, &|s| bind_state(self.model, s)));
+        (code, body)
+    }
+
+    /// `let __constants = self.constants();`, for the functions that are not handed them.
+    fn bind_constants(&self) -> TokenStream {
+        let k = self.prepared.items.len();
+        quote!(let __constants: [f64; #k] = self.constants();)
+    }
+
+    /// Straight-line code for parameter-only `roots`, everything computed.
+    fn plain_code(&self, roots: &[Id]) -> (Code<'_>, TokenStream) {
         let mut code = Code::new(&self.eq.graph, self.model, roots);
         let body = code.statements(&|_| true, &|s| bind_state(self.model, s));
         (code, body)
@@ -507,32 +632,48 @@ impl Emit<'_> {
     /// Code staged around the loads closure: every node that does not depend on a load input,
     /// then (after the closure) every node that does.
     fn staged(&self, roots: &[Id]) -> (Code<'_>, TokenStream) {
-        let mut code = Code::new(&self.eq.graph, self.model, roots);
+        let mut code = Code::prepared(&self.eq.graph, self.model, self.prepared, roots);
         let before = code.statements(&|id| !self.depends[id.index()], &|s| {
             bind_state(self.model, s)
         });
         (code, before)
     }
 
-    /// q', u', and the kinematics, roots of the value computation.
-    fn value_roots(&self) -> Vec<Id> {
-        let mut roots = self.eq.qdot.clone();
-        roots.extend(&self.eq.udot);
-        roots.extend(kinematics_roots(self.eq));
-        roots
+    /// `type Constants` and `constants()`: the parameter-only values the prepared evaluation
+    /// reads (see [`crate::prepare`]).
+    fn constants_fn(&self) -> TokenStream {
+        let k = self.prepared.items.len();
+        let (code, body) = self.plain_code(&self.prepared.constant_roots());
+        let items = self.prepared.items.iter().map(|c| match *c {
+            Constant::Value(id) => code.operand(id),
+            Constant::Reciprocal(id) => {
+                let x = code.operand(id);
+                quote!(1.0f64 / #x)
+            }
+        });
+        quote! {
+            type Constants = [f64; #k];
+            #[inline]
+            fn constants(&self) -> [f64; #k] {
+                #body
+                [#(#items),*]
+            }
+        }
     }
 
-    /// `derivatives`: everything before the loads, then the loads, then the rest.
+    /// `derivatives_prepared`: everything before the loads (parameter-only values read from
+    /// the constants), then the loads, then the rest.
     fn derivatives_fn(&self) -> TokenStream {
         let (rt, nq, nu, nb) = (runtime(), self.nq, self.nu, self.nb);
-        let (mut code, before) = self.staged(&self.value_roots());
+        let k = self.prepared.items.len();
+        let (mut code, before) = self.staged(&value_roots(self.eq));
         let kin = self.kinematics_array(&code);
         let after = code.statements(&|id| self.depends[id.index()], &|s| self.bind_loads(s));
         let loads_ty = self.loads_type();
         let qd = svector(&code, &self.eq.qdot);
         let ud = svector(&code, &self.eq.udot);
         quote! {
-            fn derivatives<F>(&self, q: &#rt::nalgebra::SVector<f64, #nq>, u: &#rt::nalgebra::SVector<f64, #nu>, loads: F)
+            fn derivatives_prepared<F>(&self, __constants: &[f64; #k], q: &#rt::nalgebra::SVector<f64, #nq>, u: &#rt::nalgebra::SVector<f64, #nu>, loads: F)
                 -> (#rt::nalgebra::SVector<f64, #nq>, #rt::nalgebra::SVector<f64, #nu>)
             where
                 F: ::core::ops::FnOnce(&[#rt::BodyKinematics; #nb]) -> #loads_ty,
@@ -567,9 +708,10 @@ impl Emit<'_> {
                 }
             };
         };
-        let mut roots = self.value_roots();
+        let mut roots = value_roots(self.eq);
         roots.extend(jac.roots());
         let (mut code, before) = self.staged(&roots);
+        let constants = self.bind_constants();
         let kin = self.kinematics_array(&code);
         let kin_jac: Vec<TokenStream> = jac
             .kinematics
@@ -614,6 +756,7 @@ impl Emit<'_> {
         quote! {
             #signature
             {
+                #constants
                 #before
                 let __kinematics: [#rt::BodyKinematics; #nb] = #kin;
                 let __kinematics_jacobian: [#rt::KinematicsJacobian<#nq, #nu>; #nb] = [#(#kin_jac),*];
@@ -699,7 +842,7 @@ impl Emit<'_> {
         for m in &self.eq.inertias {
             mp_roots.extend(m.iter().flatten());
         }
-        let (code, body) = self.code(&mp_roots);
+        let (code, body) = self.plain_code(&mp_roots);
         let mp: Vec<TokenStream> = self
             .eq
             .masses
@@ -747,6 +890,9 @@ fn floating_root_tokens(model: &Model) -> TokenStream {
 /// per [`Emit`] method. The Jacobian is derived here, on `eq`'s graph (new nodes only).
 pub fn generate(model: &Model, eq: &mut Equations) -> Generated {
     let jac = model.symbolic_jacobian.then(|| derive_jacobian(eq));
+    let roots = state_roots(eq, jac.as_ref());
+    let prepared = Prepared::new(&mut eq.graph, &roots);
+    let ops = operations(eq, jac.as_ref(), &prepared);
     let eq = &*eq;
     let rt = runtime();
     let ident = &model.ident;
@@ -754,7 +900,6 @@ pub fn generate(model: &Model, eq: &mut Equations) -> Generated {
     let na = model.actuators.len();
     let na_arg = actuator_argument(na);
     let actuators = &model.actuators;
-    let ops = operations(eq, jac.as_ref());
     let text = equations_text(model, eq, &ops);
     let name = ident.to_string();
     let q_names = &model.q_names;
@@ -783,6 +928,7 @@ pub fn generate(model: &Model, eq: &mut Equations) -> Generated {
     let emit = Emit {
         model,
         eq,
+        prepared: &prepared,
         jac: jac.as_ref(),
         depends: input_dependence(&eq.graph),
         nq,
@@ -796,14 +942,16 @@ pub fn generate(model: &Model, eq: &mut Equations) -> Generated {
         emit.qdot_fn(),
     );
     let (mass_fn, forcing_fn) = (emit.mass_matrix_fn(), emit.forcing_fn());
-    let (deriv_fn, jac_fn) = (emit.derivatives_fn(), emit.jacobian_fn());
+    let (constants_fn, deriv_fn) = (emit.constants_fn(), emit.derivatives_fn());
+    let jac_fn = emit.jacobian_fn();
     let (spring_fn, damping_fn) = (emit.spring_energy_fn(), emit.has_damping_fn());
-    let [oq, oa, ow, ok, od, oj] = [
+    let [oq, oa, ow, ok, od, oc, oj] = [
         ops.qdot,
         ops.mass_matrix,
         ops.forcing,
         ops.kinematics,
         ops.derivatives,
+        ops.constants,
         ops.jacobian,
     ]
     .map(op_count_tokens);
@@ -822,7 +970,7 @@ pub fn generate(model: &Model, eq: &mut Equations) -> Generated {
             const EQUATIONS: &'static str = #text;
             const OPERATIONS: #rt::Operations = #rt::Operations {
                 qdot: #oq, mass_matrix: #oa, forcing: #ow, kinematics: #ok, derivatives: #od,
-                jacobian: #oj,
+                constants: #oc, jacobian: #oj,
             };
 
             fn parameter(&self, name: &str) -> ::core::option::Option<f64> {
@@ -844,6 +992,7 @@ pub fn generate(model: &Model, eq: &mut Equations) -> Generated {
             #qdot_fn
             #mass_fn
             #forcing_fn
+            #constants_fn
             #deriv_fn
             #jac_fn
             #spring_fn

@@ -64,6 +64,39 @@ pub struct Equations {
     pub partial_angular_velocities: Vec<Vec<Vec3>>,
 }
 
+impl Equations {
+    /// Calls `f` on every expression id the equations hold (to read or replace them).
+    pub fn visit_roots(&mut self, f: &mut dyn FnMut(&mut Id)) {
+        let ids = self.qdot.iter_mut().chain(self.forcing.iter_mut());
+        let ids = ids
+            .chain(self.udot.iter_mut())
+            .chain(self.masses.iter_mut());
+        for id in ids.chain(self.mass_matrix.iter_mut().flatten()) {
+            f(id);
+        }
+        for k in &mut self.kinematics {
+            let vectors = [&mut k.position, &mut k.angular_velocity, &mut k.velocity];
+            for id in vectors
+                .into_iter()
+                .flatten()
+                .chain(k.dcm.iter_mut().flatten())
+            {
+                f(id);
+            }
+        }
+        for id in self.inertias.iter_mut().flatten().flatten() {
+            f(id);
+        }
+        let partials = self.partial_velocities.iter_mut();
+        for v in partials.chain(self.partial_angular_velocities.iter_mut()) {
+            for id in v.iter_mut().flatten() {
+                f(id);
+            }
+        }
+        f(&mut self.spring_energy);
+    }
+}
+
 /// Symbols for the load inputs of body `b`: force components 0..3, torque components 3..6.
 pub fn load_symbol(body: usize, component: usize) -> Symbol {
     Symbol::new(SymbolKind::Input, 6 * body + component)
@@ -811,7 +844,7 @@ pub fn derive(model: &Model) -> Result<Equations, DerivationError> {
     let kinematics = b.load_kinematics(&states, com, position_a, (a, root_frame));
     let udot = ldlt_solve(&mut b.g, &mass_matrix, &forcing);
     let (pv, pw) = partials;
-    Ok(Equations {
+    let mut eq = Equations {
         graph: b.g,
         qdot,
         mass_matrix,
@@ -824,7 +857,9 @@ pub fn derive(model: &Model) -> Result<Equations, DerivationError> {
         partial_angular_velocities: pw,
         actuators: model.actuators.len(),
         spring_energy,
-    })
+    };
+    crate::factor::factor_equations(&mut eq);
+    Ok(eq)
 }
 
 fn not_linear(e: crate::expr::NotLinear) -> DerivationError {

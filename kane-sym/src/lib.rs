@@ -5,8 +5,10 @@
 //! 2. [`model::declare`]: meaning for each construct (reference, root, body, joint);
 //! 3. [`model::analyse`]: names resolved, the body tree checked, errors collected ([`ctxt`]);
 //! 4. [`kane`]: Kane's equations on the expression graph ([`expr`], [`frames`], [`solve`]),
-//!    then [`jacobian`]: their Jacobian on the same graph;
-//! 5. [`codegen`]: straight-line Rust through `quote`.
+//!    their sums' common factors pulled out ([`factor`]), then [`jacobian`]: their Jacobian on
+//!    the same graph;
+//! 5. [`codegen`]: straight-line Rust through `quote`, the parameter-only values computed once
+//!    per model ([`prepare`]).
 //!
 //! [`expand`] runs them all; `kane-derive` is a thin shell around it.
 
@@ -16,10 +18,12 @@ pub mod codegen;
 pub mod ctxt;
 mod expand;
 pub mod expr;
+pub mod factor;
 pub mod frames;
 pub mod jacobian;
 pub mod kane;
 pub mod model;
+pub mod prepare;
 pub mod solve;
 
 pub use expand::{derive_model, expand};

@@ -150,9 +150,9 @@ fn expand_keeps_the_struct_next_to_the_errors() {
     );
 }
 
-/// Operation counts of `derivatives` for a floating bus with one panel on a hinge declared with
-/// `joint` (its keys after the ends).
-fn hinge_operations(joint: &str) -> kane_sym::expr::OpCounts {
+/// Operation counts of `derivatives_prepared` and `constants` for a floating bus with one panel
+/// on a hinge declared with `joint` (its keys after the ends).
+fn hinge_operations(joint: &str) -> kane_sym::codegen::Operations {
     let attr = format!(
         "root = floating(B, orientation = euler_parameters, angular = [u1, u2, u3], linear = [u5, u6, u7]),
          body(B, mass = 10.0, inertia = diag(1.0, 2.0, 3.0)),
@@ -162,26 +162,33 @@ fn hinge_operations(joint: &str) -> kane_sym::expr::OpCounts {
     );
     let item = syn::parse_str("struct M { tilt: f64, k: f64 }").unwrap();
     let (model, mut eq) = kane_sym::derive_model(attr.parse().unwrap(), &item).unwrap();
-    generate(&model, &mut eq).operations.derivatives
+    generate(&model, &mut eq).operations
 }
 
 #[test]
 fn literal_mountings_fold_and_parameter_angles_cost_their_sine_and_cosine() {
     let plain = hinge_operations("axis = 1");
     // Literal turns and a literal direction: folded to constants, no sine, cosine or square
-    // root beyond the joint angle's.
+    // root beyond the joint angle's, neither per evaluation nor once per model.
     let literal = hinge_operations(
         "axis = [1.0, 1.0, 0.0], frame = [rotate(3, deg(30)), rotate(1, 0.2)], child_frame = rotate(2, deg(90))",
     );
-    assert_eq!(literal.func, plain.func);
-    // A parameter angle: its sine and cosine at run time.
+    assert_eq!(literal.derivatives.func, plain.derivatives.func);
+    assert_eq!(literal.constants.func, plain.constants.func);
+    // A parameter angle: its sine and cosine once per model, in the constants.
     let param = hinge_operations("axis = 1, frame = rotate(3, tilt)");
-    assert_eq!(param.func, plain.func + 2);
+    assert_eq!(param.derivatives.func, plain.derivatives.func);
+    assert_eq!(param.constants.func, plain.constants.func + 2);
     // A quarter turn folds to an exact permutation (its entries exact, as the analyse unit test
     // `literal_mountings_and_axes_fold_exactly_where_they_can` checks): no function either.
     let quarter = hinge_operations("axis = 1, frame = rotate(3, deg(90))");
-    assert_eq!(quarter.func, plain.func);
-    // A spring is a handful of operations in the forcing.
-    let sprung = hinge_operations("axis = 1, spring = k, damper = 0.5");
-    assert!(sprung.total() > plain.total() && sprung.total() <= plain.total() + 8);
+    assert_eq!(quarter.derivatives.func, plain.derivatives.func);
+    assert_eq!(quarter.constants.func, plain.constants.func);
+    // A spring and a damper are a handful of operations in the forcing (and its factoring).
+    let sprung = hinge_operations("axis = 1, spring = k, damper = 0.5").derivatives;
+    let plain = plain.derivatives;
+    assert!(
+        sprung.total() > plain.total() && sprung.total() <= plain.total() + 12,
+        "{sprung} vs {plain}"
+    );
 }

@@ -189,8 +189,11 @@ pub struct Operations {
     pub forcing: OpCount,
     /// [`KaneModel::kinematics`]: the per-body kinematics.
     pub kinematics: OpCount,
-    /// q' and u' together, including the unrolled LDL^T solve.
+    /// q' and u' together, including the unrolled LDL^T solve, per evaluation of
+    /// [`KaneModel::derivatives_prepared`] (the parameter-only quantities prepared).
     pub derivatives: OpCount,
+    /// [`KaneModel::constants`]: the parameter-only quantities, once per model.
+    pub constants: OpCount,
     /// Everything `derivatives_with_jacobian` computes symbolically: q', u', the kinematics
     /// and their Jacobian, dq'/d(q, u), du'/d(q, u) at fixed loads and du'/d(loads). The
     /// numeric chaining of the loads' Jacobian (matrix products) is not included.
@@ -358,8 +361,28 @@ pub trait KaneModel<const NQ: usize, const NU: usize, const NB: usize, const NA:
         u: &SVector<f64, NU>,
         loads: &Loads<NB, NA>,
     ) -> SVector<f64, NU>;
+    /// The parameter-only quantities of the equations (products and sums of parameters, the
+    /// reciprocals of parameter-only pivots and denominators), an array of `f64`.
+    type Constants: Copy + std::fmt::Debug + Send + Sync;
+    /// The parameter-only quantities at the current parameters: compute them once, then call
+    /// [`KaneModel::derivatives_prepared`] for every state (they are stale after
+    /// [`KaneModel::set_parameter`] or a change of a field).
+    fn constants(&self) -> Self::Constants;
+    /// [`KaneModel::derivatives`] with the parameter-only quantities taken from `constants`
+    /// (from [`KaneModel::constants`] of this model at its current parameters): the same
+    /// values, bit for bit, without recomputing them.
+    fn derivatives_prepared<F>(
+        &self,
+        constants: &Self::Constants,
+        q: &SVector<f64, NQ>,
+        u: &SVector<f64, NU>,
+        loads: F,
+    ) -> (SVector<f64, NQ>, SVector<f64, NU>)
+    where
+        F: FnOnce(&[BodyKinematics; NB]) -> Loads<NB, NA>;
     /// q' and u' at a state. The loads are computed by `loads` from the body kinematics, so
     /// kinematics, loads and dynamics share one straight-line evaluation.
+    #[inline]
     fn derivatives<F>(
         &self,
         q: &SVector<f64, NQ>,
@@ -367,7 +390,10 @@ pub trait KaneModel<const NQ: usize, const NU: usize, const NB: usize, const NA:
         loads: F,
     ) -> (SVector<f64, NQ>, SVector<f64, NU>)
     where
-        F: FnOnce(&[BodyKinematics; NB]) -> Loads<NB, NA>;
+        F: FnOnce(&[BodyKinematics; NB]) -> Loads<NB, NA>,
+    {
+        self.derivatives_prepared(&self.constants(), q, u, loads)
+    }
     /// q', u' and their Jacobian with respect to q, u and the load inputs, in one
     /// straight-line evaluation that shares every common subexpression with the values.
     ///

@@ -124,8 +124,10 @@ fn answers_the_jacobian_when_asked() {
     // so the perturbed Euler parameters stay within the request's 1e-6 unit-norm check.
     // Truncation (h^4) is negligible, but u' is a small difference of larger terms, so the
     // differences carry rounding noise, measured as the spread between steps h and h/4: the
-    // bound is 1e-5 of the entry plus 10 times that spread (plus 1e-12 of the row's largest
-    // entry for exact zeros). A 1e-4 error in any block fails it.
+    // bound is 1e-5 of the entry plus 10 times that spread, plus 1e-10 of the row's largest
+    // entry (the derivative tolerance of the project: an entry 1e-8 below its row, d u2'/d e4
+    // of the gravity gradient here, agrees to 2e-3 of itself, 2e-11 of the row, with this
+    // spread too small to cover it). A 1e-4 error in any block fails it.
     use kane_cli::derivative::{derivative, Request};
     let registry = kane_cli::Registry::builtin();
     // Gravity and gravity gradient: smooth. (The two-sided sail's force is only once
@@ -172,7 +174,7 @@ fn answers_the_jacobian_when_asked() {
             let noise = (coarse[row] - fine[row]).abs();
             let err = (coarse[row] - jac[row][col]).abs();
             assert!(
-                err <= 1e-5 * jac[row][col].abs() + 1e-12 * scale + 10.0 * noise,
+                err <= 1e-5 * jac[row][col].abs() + 1e-10 * scale + 10.0 * noise,
                 "d row {row} / d col {col}: {} vs {} (row scale {scale:e}, noise {noise:e})",
                 jac[row][col],
                 coarse[row]

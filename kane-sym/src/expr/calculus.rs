@@ -5,7 +5,7 @@
 
 use std::collections::HashMap;
 
-use super::{Graph, Id, Node, Rational, Symbol, SymbolKind};
+use super::{FxHashMap, Graph, Id, Node, Rational, Symbol, SymbolKind};
 
 /// An expression that was expected to be linear in the generalized speeds but is not.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -19,7 +19,7 @@ pub struct NotLinear {
 impl Graph {
     /// Whether the expression contains any symbol for which `pred` holds.
     pub fn depends_on(&self, id: Id, pred: &dyn Fn(Symbol) -> bool) -> bool {
-        let mut memo: HashMap<Id, bool> = HashMap::new();
+        let mut memo: FxHashMap<Id, bool> = FxHashMap::default();
         self.depends_memo(id, pred, &mut memo)
     }
 
@@ -27,7 +27,7 @@ impl Graph {
         &self,
         id: Id,
         pred: &dyn Fn(Symbol) -> bool,
-        memo: &mut HashMap<Id, bool>,
+        memo: &mut FxHashMap<Id, bool>,
     ) -> bool {
         if let Some(&d) = memo.get(&id) {
             return d;
@@ -46,20 +46,20 @@ impl Graph {
 
     /// The partial derivative of `id` with respect to the symbol `var`.
     pub fn diff(&mut self, id: Id, var: Symbol) -> Id {
-        let mut memo = HashMap::new();
+        let mut memo = FxHashMap::default();
         self.diff_memo(id, var, &mut memo)
     }
 
     /// The partial derivatives of every expression in `ids` with respect to `var`, sharing one
     /// memo so the work is linear in the size of the shared DAG of all of them.
     pub fn diff_all(&mut self, ids: &[Id], var: Symbol) -> Vec<Id> {
-        let mut memo = HashMap::new();
+        let mut memo = FxHashMap::default();
         ids.iter()
             .map(|&i| self.diff_memo(i, var, &mut memo))
             .collect()
     }
 
-    fn diff_memo(&mut self, id: Id, var: Symbol, memo: &mut HashMap<Id, Id>) -> Id {
+    fn diff_memo(&mut self, id: Id, var: Symbol, memo: &mut FxHashMap<Id, Id>) -> Id {
         if let Some(&d) = memo.get(&id) {
             return d;
         }
@@ -116,13 +116,18 @@ impl Graph {
 
     /// Replaces symbols by expressions everywhere in `ids`.
     pub fn substitute(&mut self, ids: &[Id], map: &HashMap<Symbol, Id>) -> Vec<Id> {
-        let mut memo = HashMap::new();
+        let mut memo = FxHashMap::default();
         ids.iter()
             .map(|&i| self.subst_memo(i, map, &mut memo))
             .collect()
     }
 
-    fn subst_memo(&mut self, id: Id, map: &HashMap<Symbol, Id>, memo: &mut HashMap<Id, Id>) -> Id {
+    fn subst_memo(
+        &mut self,
+        id: Id,
+        map: &HashMap<Symbol, Id>,
+        memo: &mut FxHashMap<Id, Id>,
+    ) -> Id {
         if let Some(&d) = memo.get(&id) {
             return d;
         }

@@ -15,13 +15,16 @@
 
 mod calculus;
 mod eval;
+mod hash;
 mod print;
 mod rational;
 
 pub use calculus::NotLinear;
 pub use eval::Evaluator;
-pub use print::OpCounts;
+pub use print::{term_groups, OpCounts, TermGroup};
 pub use rational::Rational;
+
+pub use hash::FxHashMap;
 
 use std::collections::{BTreeMap, HashMap};
 
@@ -107,7 +110,7 @@ pub enum Node {
 #[derive(Default)]
 pub struct Graph {
     nodes: Vec<Node>,
-    interned: HashMap<Node, Id>,
+    interned: FxHashMap<Node, Id>,
     names: HashMap<Symbol, String>,
 }
 

@@ -41,6 +41,38 @@ impl std::fmt::Display for OpCounts {
     }
 }
 
+/// The terms of a sum that share one coefficient magnitude, computed as
+/// `magnitude * (±t1 ± t2 ...)`: one multiplication per group instead of one per term.
+pub struct TermGroup {
+    /// The coefficients' common magnitude (positive).
+    pub magnitude: Rational,
+    /// The terms, each with its sign (true: subtracted) relative to the group's first term,
+    /// which carries the group's own sign in `negative`.
+    pub terms: Vec<(Id, bool)>,
+    /// Whether the group's first term is subtracted.
+    pub negative: bool,
+}
+
+/// A sum's terms grouped by coefficient magnitude, in order of first appearance.
+pub fn term_groups(terms: &[(Id, Rational)]) -> Vec<TermGroup> {
+    let mut groups: Vec<TermGroup> = Vec::new();
+    for &(t, c) in terms {
+        let magnitude = c.abs();
+        match groups.iter_mut().find(|g| g.magnitude == magnitude) {
+            Some(g) => {
+                let relative = c.is_negative() != g.negative;
+                g.terms.push((t, relative));
+            }
+            None => groups.push(TermGroup {
+                magnitude,
+                terms: vec![(t, false)],
+                negative: c.is_negative(),
+            }),
+        }
+    }
+    groups
+}
+
 /// Precedence levels for parenthesisation.
 const SUM: u8 = 1;
 const PRODUCT: u8 = 2;
@@ -58,7 +90,10 @@ impl Graph {
             Node::Num(_) | Node::Sym(_) => {}
             Node::Add { terms, constant } => {
                 ops.add = terms.len() - 1 + usize::from(!constant.is_zero());
-                ops.mul = terms.iter().filter(|(_, c)| !c.abs().is_one()).count();
+                ops.mul = term_groups(terms)
+                    .iter()
+                    .filter(|g| !g.magnitude.is_one())
+                    .count();
             }
             Node::Mul(factors) => {
                 // Negative powers multiply by a reciprocal computed once per base (see
@@ -108,21 +143,51 @@ impl Graph {
             Node::Sym(s) => self.symbol_name(*s).to_string(),
             Node::Add { terms, constant } => {
                 let mut out = String::new();
-                for (k, &(t, c)) in terms.iter().enumerate() {
-                    let body = child(t, PRODUCT);
-                    let mag = c.abs();
-                    let sign = if c.is_negative() { "-" } else { "+" };
+                for (k, group) in term_groups(terms).iter().enumerate() {
+                    let unit = group.magnitude.is_one();
+                    let inner = |first: bool, t: Id, minus: bool| {
+                        let body = child(
+                            t,
+                            if unit || group.terms.len() == 1 {
+                                PRODUCT
+                            } else {
+                                SUM
+                            },
+                        );
+                        match (first, minus) {
+                            (true, false) => body,
+                            (true, true) => format!("-{body}"),
+                            (false, m) => format!(" {} {body}", if m { "-" } else { "+" }),
+                        }
+                    };
+                    let sign = if group.negative { "-" } else { "+" };
                     if k == 0 {
-                        if c.is_negative() {
+                        if group.negative {
                             out.push('-');
                         }
                     } else {
                         let _ = write!(out, " {sign} ");
                     }
-                    if mag.is_one() {
-                        out.push_str(&body);
+                    if unit {
+                        // Unit coefficients are not factored: each term keeps its own sign.
+                        for (i, &(t, minus)) in group.terms.iter().enumerate() {
+                            out.push_str(&inner(i == 0, t, i > 0 && minus != group.negative));
+                        }
+                    } else if group.terms.len() == 1 {
+                        let _ = write!(
+                            out,
+                            "{}*{}",
+                            rational_text(group.magnitude),
+                            inner(true, group.terms[0].0, false)
+                        );
                     } else {
-                        let _ = write!(out, "{}*{}", rational_text(mag), body);
+                        let body: String = group
+                            .terms
+                            .iter()
+                            .enumerate()
+                            .map(|(i, &(t, minus))| inner(i == 0, t, minus))
+                            .collect();
+                        let _ = write!(out, "{}*({body})", rational_text(group.magnitude));
                     }
                 }
                 if !constant.is_zero() {

@@ -125,6 +125,11 @@ impl Rational {
         self.num as f64 / self.den as f64
     }
 
+    /// The value of an exact integer operation. Panics if it overflowed 128 bits.
+    fn exact(n: Option<i128>) -> i128 {
+        n.expect("kane: exact coefficient overflowed 128 bits")
+    }
+
     fn checked(num: Option<i128>, den: Option<i128>) -> Rational {
         match (num, den) {
             (Some(n), Some(d)) => Rational::new(n, d),
@@ -134,6 +139,10 @@ impl Rational {
 
     /// The exact sum `self + o`. Panics if it overflows 128 bits.
     pub fn add(self, o: Rational) -> Rational {
+        // Integers (most coefficients the algebra makes) need no gcd.
+        if self.den == 1 && o.den == 1 {
+            return Rational::integer(Rational::exact(self.num.checked_add(o.num)));
+        }
         let g = gcd(self.den, o.den);
         let den = (self.den / g).checked_mul(o.den);
         let num = self.num.checked_mul(o.den / g).and_then(|a| {
@@ -146,6 +155,9 @@ impl Rational {
 
     /// The exact product `self * o`. Panics if it overflows 128 bits.
     pub fn mul(self, o: Rational) -> Rational {
+        if self.den == 1 && o.den == 1 {
+            return Rational::integer(Rational::exact(self.num.checked_mul(o.num)));
+        }
         let g1 = gcd(self.num, o.den).max(1);
         let g2 = gcd(o.num, self.den).max(1);
         let num = (self.num / g1).checked_mul(o.num / g2);

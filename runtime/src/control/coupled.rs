@@ -84,7 +84,7 @@ where
     M: KaneModel<NQ, NU, NB>,
 {
     let p = system.root.position;
-    let qd = system.model.qdot(q, u);
+    let qd = system.model().qdot(q, u);
     (
         Vector3::from_fn(|i, _| q[p[i]]),
         Vector3::from_fn(|i, _| qd[p[i]]),
@@ -135,7 +135,7 @@ where
         delta,
         translation: Translation::RelativeVelocity(rate),
     }
-    .state(&system.model, &system.root, q, u)
+    .state(system.model(), &system.root, q, u)
 }
 
 /// The coupled state `y` (at `t_s`, s) after the turn to the normal `u_l`: G*'s position and
@@ -182,7 +182,7 @@ impl Default for FiniteDifferenceSteps {
 /// a patch time, turn to U, run the coupled system to the next patch time, return G*'s state.
 pub struct CoupledSegments<
     'a,
-    M,
+    M: KaneModel<NQ, NU, NB>,
     const NQ: usize,
     const NU: usize,
     const NB: usize,

@@ -166,7 +166,15 @@ impl<const NQ: usize, const NU: usize> Pieces<NQ, NU> {
 }
 
 /// The shared machinery of both flights.
-struct Flyer<'a, 'b, M, const NQ: usize, const NU: usize, const NB: usize, const NX: usize> {
+struct Flyer<
+    'a,
+    'b,
+    M: KaneModel<NQ, NU, NB>,
+    const NQ: usize,
+    const NU: usize,
+    const NB: usize,
+    const NX: usize,
+> {
     segments: &'a CoupledSegments<'b, M, NQ, NU, NB, NX>,
     reference: &'a ReferenceTrajectory,
     opts: &'a RunOptions<NX>,

@@ -85,9 +85,17 @@ pub enum CoupledError {
 }
 
 /// One model in one environment about one reference.
-pub struct CoupledSystem<M, const NQ: usize, const NU: usize, const NB: usize> {
-    /// The generated model, in the rotating Earth-Moon frame `a`.
-    pub model: M,
+pub struct CoupledSystem<
+    M: KaneModel<NQ, NU, NB>,
+    const NQ: usize,
+    const NU: usize,
+    const NB: usize,
+> {
+    /// The generated model, in the rotating Earth-Moon frame `a` (fixed once the system is
+    /// built: its parameter-only quantities are prepared from it).
+    pub(crate) model: M,
+    /// The model's parameter-only quantities ([`KaneModel::constants`]), computed once.
+    constants: M::Constants,
     /// Mass and inertia of each body (kg, kg m^2 about the center of mass, body axes), taken
     /// from the model once.
     pub mass: [MassProperties; NB],
@@ -142,6 +150,7 @@ impl<M: KaneModel<NQ, NU, NB>, const NQ: usize, const NU: usize, const NB: usize
         };
         let mass = model.mass_properties();
         Ok(CoupledSystem {
+            constants: model.constants(),
             model,
             mass,
             environment,
@@ -149,6 +158,11 @@ impl<M: KaneModel<NQ, NU, NB>, const NQ: usize, const NU: usize, const NB: usize
             root,
             user_loads: Vec::new(),
         })
+    }
+
+    /// The generated model.
+    pub fn model(&self) -> &M {
+        &self.model
     }
 
     /// The same system with `sources` acting besides the environment's loads.
@@ -318,7 +332,9 @@ impl<M: KaneModel<NQ, NU, NB>, const NQ: usize, const NU: usize, const NB: usize
         let u = y.fixed_rows::<NU>(r + NQ).into_owned();
         let (qd, ud) = self
             .model
-            .derivatives(&q, &u, |k| self.loads_at(t, &reference, &q, &u, k));
+            .derivatives_prepared(&self.constants, &q, &u, |k| {
+                self.loads_at(t, &reference, &q, &u, k)
+            });
         out.fixed_rows_mut::<NQ>(r).copy_from(&qd);
         out.fixed_rows_mut::<NU>(r + NQ).copy_from(&ud);
         out

@@ -18,7 +18,7 @@ use kane_tests::rk4;
 use kane_tests::rotation::{cross, dcm_from_euler_parameters, mat_t_vec};
 
 /// A finished coupled run and its system.
-struct Flight<M, const NQ: usize, const NU: usize, const NB: usize> {
+struct Flight<M: KaneModel<NQ, NU, NB>, const NQ: usize, const NU: usize, const NB: usize> {
     system: CoupledSystem<M, NQ, NU, NB>,
     result: RunResult<NQ, NU>,
 }
@@ -53,7 +53,7 @@ where
         orientation,
         ..InitialConditions::default()
     };
-    let (q, u) = initial.state(&system.model, &root, SVector::zeros(), SVector::zeros());
+    let (q, u) = initial.state(system.model(), &root, SVector::zeros(), SVector::zeros());
     let y0 = system.join::<NX>(&orbit.state0, &q, &u).unwrap();
     let t_end = revolutions * orbit.period * t_star_s();
     let tolerances = CoupledTolerances {
@@ -273,7 +273,7 @@ fn a_spherical_payload_flies_in_the_coupled_simulation() {
     let mut joint_u = SVector::<f64, 9>::zeros();
     joint_u[3] = 0.01;
     joint_u[5] = -0.02;
-    let (q, u) = InitialConditions::default().state(&system.model, &root, joint_q, joint_u);
+    let (q, u) = InitialConditions::default().state(system.model(), &root, joint_q, joint_u);
     let y0 = system.join::<26>(&orbit.state0, &q, &u).unwrap();
     let t_end = 0.01 * orbit.period * t_star_s();
     let tolerances = CoupledTolerances {

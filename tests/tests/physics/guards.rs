@@ -48,7 +48,7 @@ fn fly(
         delta: Vector3::from(delta_m),
         ..InitialConditions::default()
     };
-    let (q, u) = initial.state(&system.model, &root, SVector::zeros(), SVector::zeros());
+    let (q, u) = initial.state(system.model(), &root, SVector::zeros(), SVector::zeros());
     let y0 = system.join::<NX>(&State::from(reference), &q, &u).unwrap();
     let t_end = days * 86_400.0;
     let mut opts = RunOptions {

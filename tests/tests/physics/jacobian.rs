@@ -468,7 +468,7 @@ fn check_coupled<M, const NQ: usize, const NU: usize, const NB: usize, const NX:
         // such states are skipped.
         let l = sunlight_direction(t / t_star_s());
         let edge_on = system
-            .model
+            .model()
             .kinematics(&q, &u)
             .iter()
             .any(|k| l.dot(&k.dcm.column(0)).abs() < 0.2);

@@ -160,7 +160,7 @@ fn a_turn_keeps_the_center_of_mass_and_sets_the_normal_and_the_hold_rates() {
     let g2 = gstar_state(&system, &o2, &q2, &u2);
     assert!((g1 - g2).abs().max() < 1e-14, "{:e}", (g1 - g2).abs().max());
     // b1 along the commanded normal, in `a`: C_al U.
-    let kin = system.model.kinematics(&q2, &u2);
+    let kin = system.model().kinematics(&q2, &u2);
     let b1 = kin[0].dcm.column(0).into_owned();
     let expected = hold_dcm(t / t_star_s(), &normal).column(0).into_owned();
     assert!((b1 - expected).norm() < 1e-14);

@@ -66,7 +66,7 @@ fn fly_controlled(
         orientation,
         ..InitialConditions::default()
     }
-    .state(&system.model, &root, SVector::zeros(), SVector::zeros());
+    .state(system.model(), &root, SVector::zeros(), SVector::zeros());
     let y0 = system.join::<19>(&orbit.state0, &q, &u).unwrap();
     let opts = RunOptions {
         t0: 0.0,
