@@ -241,8 +241,8 @@ fn check_scenario(s: &Scenario, reference: &ReferenceTrajectory) -> Result<(), E
 
 /// Flies a scenario with its `control` section: returns the whole run and the control outputs.
 #[allow(clippy::too_many_arguments)]
-pub fn fly<M, const NQ: usize, const NU: usize, const NB: usize, const NX: usize>(
-    system: &CoupledSystem<M, NQ, NU, NB>,
+pub fn fly<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize, const NX: usize>(
+    system: &CoupledSystem<M, NQ, NU, NB, NA>,
     s: &Scenario,
     spec: &ControlSpec,
     reference: &ReferenceTrajectory,
@@ -252,7 +252,7 @@ pub fn fly<M, const NQ: usize, const NU: usize, const NB: usize, const NX: usize
     progress: &mut dyn FnMut(f64),
 ) -> Result<(RunResult<NQ, NU>, ControlReport), Error>
 where
-    M: KaneModel<NQ, NU, NB> + Sync,
+    M: KaneModel<NQ, NU, NB, NA> + Sync,
 {
     check_scenario(s, reference)?;
     let period_s = reference

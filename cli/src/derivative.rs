@@ -143,13 +143,13 @@ fn environment(spec: &Option<EnvironmentSpec>) -> Result<Environment, Error> {
 }
 
 /// Evaluates a request with the model `M` (every parameter zero until the request sets it).
-pub fn evaluate<M, const NQ: usize, const NU: usize, const NB: usize>(
-    mut model: M,
+pub fn evaluate<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize>(
     request: &Request,
 ) -> Result<Response, Error>
 where
-    M: KaneModel<NQ, NU, NB>,
+    M: KaneModel<NQ, NU, NB, NA> + Default,
 {
+    let mut model = M::default();
     configure(&mut model, &request.model, &request.params, omega_rad_s())?;
     let t = finite("t", request.t)?;
     let reference = vector::<6>("reference", &request.reference)?;

@@ -97,74 +97,34 @@ pub fn model<M>(name: &'static str) -> RegisteredModel
 where
     M: ModelSizes + Default + Sync + 'static,
 {
-    RegisteredModel {
-        name,
-        type_name: M::with_sizes(TypeName),
-        run: run_entry::<M>,
-        derivative: derivative_entry::<M>,
-    }
+    M::with_sizes(Entries(name))
 }
 
-struct TypeName;
+/// The entry points of a model, instantiated at its sizes.
+struct Entries(&'static str);
 
-impl<M> SizeVisitor<M> for TypeName {
-    type Output = &'static str;
-    fn visit<const NQ: usize, const NU: usize, const NB: usize, const NX: usize, const NS: usize>(
+impl<M: Default + Sync> SizeVisitor<M> for Entries {
+    type Output = RegisteredModel;
+    fn visit<
+        const NQ: usize,
+        const NU: usize,
+        const NB: usize,
+        const NA: usize,
+        const NX: usize,
+        const NS: usize,
+    >(
         self,
-    ) -> &'static str
+    ) -> RegisteredModel
     where
-        M: KaneModel<NQ, NU, NB>,
+        M: KaneModel<NQ, NU, NB, NA>,
     {
-        M::NAME
+        RegisteredModel {
+            name: self.0,
+            type_name: M::NAME,
+            run: run_model::<M, NQ, NU, NB, NA, NX, NS>,
+            derivative: evaluate::<M, NQ, NU, NB, NA>,
+        }
     }
-}
-
-struct Run<'a, 'p> {
-    scenario: &'a Scenario,
-    loads: &'a [RegisteredLoad],
-    progress: Progress<'p>,
-}
-
-impl<M: Default + Sync> SizeVisitor<M> for Run<'_, '_> {
-    type Output = Result<Report, Error>;
-    fn visit<const NQ: usize, const NU: usize, const NB: usize, const NX: usize, const NS: usize>(
-        self,
-    ) -> Self::Output
-    where
-        M: KaneModel<NQ, NU, NB>,
-    {
-        run_model::<M, NQ, NU, NB, NX, NS>(M::default(), self.scenario, self.loads, self.progress)
-    }
-}
-
-fn run_entry<M: ModelSizes + Default + Sync>(
-    scenario: &Scenario,
-    loads: &[RegisteredLoad],
-    progress: Progress,
-) -> Result<Report, Error> {
-    M::with_sizes(Run {
-        scenario,
-        loads,
-        progress,
-    })
-}
-
-struct Derivative<'a>(&'a Request);
-
-impl<M: Default> SizeVisitor<M> for Derivative<'_> {
-    type Output = Result<Response, Error>;
-    fn visit<const NQ: usize, const NU: usize, const NB: usize, const NX: usize, const NS: usize>(
-        self,
-    ) -> Self::Output
-    where
-        M: KaneModel<NQ, NU, NB>,
-    {
-        evaluate(M::default(), self.0)
-    }
-}
-
-fn derivative_entry<M: ModelSizes + Default>(request: &Request) -> Result<Response, Error> {
-    M::with_sizes(Derivative(request))
 }
 
 /// The models of one program (the paper's, then the user's) and its user load sources.

@@ -499,10 +499,10 @@ fn initial_conditions(s: &Scenario) -> Result<InitialConditions, Error> {
 
 /// The scenario key of a joint's coordinate (`beta_deg`, `x_m`) and speed (`u4_rad_s`,
 /// `u4_m_s`), with the factor from that unit to SI.
-fn joint_keys<M, const NQ: usize, const NU: usize, const NB: usize>(
+fn joint_keys<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize>(
 ) -> Vec<(String, usize, String, usize, f64)>
 where
-    M: KaneModel<NQ, NU, NB>,
+    M: KaneModel<NQ, NU, NB, NA>,
 {
     M::JOINTS
         .iter()
@@ -524,11 +524,11 @@ where
 }
 
 /// Joint coordinates and speeds from `initial.joints`; every key must name one.
-fn joint_state<M, const NQ: usize, const NU: usize, const NB: usize>(
+fn joint_state<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize>(
     s: &Scenario,
 ) -> Result<(SVector<f64, NQ>, SVector<f64, NU>), Error>
 where
-    M: KaneModel<NQ, NU, NB>,
+    M: KaneModel<NQ, NU, NB, NA>,
 {
     if let Some(j) = M::JOINTS.iter().find(|j| j.kind == JointType::Spherical) {
         return Err(Error::key(
@@ -542,7 +542,7 @@ where
             ),
         ));
     }
-    let keys = joint_keys::<M, NQ, NU, NB>();
+    let keys = joint_keys::<M, NQ, NU, NB, NA>();
     let (mut q, mut u) = (SVector::zeros(), SVector::zeros());
     for (key, &value) in &s.initial.joints {
         let path = format!("initial.joints.{key}");
@@ -696,29 +696,30 @@ fn coupled_tolerances(s: &Scenario) -> Result<CoupledTolerances, Error> {
     })
 }
 
-/// Flies a scenario with the model `M` (parameters still to be set from the scenario). `NX`
-/// and `NS` are the coupled state sizes with an integrated and a stored reference.
+/// Flies a scenario with the model `M` (its parameters set from the scenario). `NX` and `NS`
+/// are the coupled state sizes with an integrated and a stored reference.
 pub fn run_model<
     M,
     const NQ: usize,
     const NU: usize,
     const NB: usize,
+    const NA: usize,
     const NX: usize,
     const NS: usize,
 >(
-    mut model: M,
     s: &Scenario,
     loads: &[RegisteredLoad],
     progress: Progress,
 ) -> Result<Report, Error>
 where
-    M: KaneModel<NQ, NU, NB> + Sync,
+    M: KaneModel<NQ, NU, NB, NA> + Default + Sync,
 {
+    let mut model = M::default();
     configure(&mut model, &s.model.kind, &s.model.params, omega_rad_s())
         .map_err(|e| Error::key("model.params", e.to_string()))?;
     match s.reference_mode {
-        ReferenceMode::Integrated => fly::<M, NQ, NU, NB, NX>(model, s, loads, progress),
-        ReferenceMode::Stored => fly::<M, NQ, NU, NB, NS>(model, s, loads, progress),
+        ReferenceMode::Integrated => fly::<M, NQ, NU, NB, NA, NX>(model, s, loads, progress),
+        ReferenceMode::Stored => fly::<M, NQ, NU, NB, NA, NS>(model, s, loads, progress),
     }
 }
 
@@ -739,14 +740,14 @@ fn reference_and_duration(s: &Scenario) -> Result<(Reference, f64), Error> {
 }
 
 /// The scenario's `environment.loads`, built for model `M`.
-fn user_loads<M, const NQ: usize, const NU: usize, const NB: usize>(
+fn user_loads<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize>(
     s: &Scenario,
     registered: &[RegisteredLoad],
 ) -> Result<Vec<Arc<dyn LoadSource>>, Error>
 where
-    M: KaneModel<NQ, NU, NB>,
+    M: KaneModel<NQ, NU, NB, NA>,
 {
-    let info = ModelInfo::of::<M, NQ, NU, NB>();
+    let info = ModelInfo::of::<M, NQ, NU, NB, NA>();
     s.environment
         .loads
         .iter()
@@ -772,14 +773,14 @@ where
         .collect()
 }
 
-fn fly<M, const NQ: usize, const NU: usize, const NB: usize, const NX: usize>(
+fn fly<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize, const NX: usize>(
     model: M,
     s: &Scenario,
     loads: &[RegisteredLoad],
     progress: Progress,
 ) -> Result<Report, Error>
 where
-    M: KaneModel<NQ, NU, NB> + Sync,
+    M: KaneModel<NQ, NU, NB, NA> + Sync,
 {
     let root = M::FLOATING_ROOT
         .ok_or_else(|| Error::key("model.kind", "the model has no floating root"))?;
@@ -789,9 +790,9 @@ where
         Some(traj) => ReferenceSource::Stored(traj),
         None => ReferenceSource::Integrated(refr.dynamics),
     };
-    let sources = user_loads::<M, NQ, NU, NB>(s, loads)?;
+    let sources = user_loads::<M, NQ, NU, NB, NA>(s, loads)?;
     let system = CoupledSystem::new(model, environment(s)?, source)?.with_user_loads(sources);
-    let (joint_q, joint_u) = joint_state::<M, NQ, NU, NB>(s)?;
+    let (joint_q, joint_u) = joint_state::<M, NQ, NU, NB, NA>(s)?;
     let (q0, u0) = initial_conditions(s)?.state(&system.model, &root, joint_q, joint_u);
     let y0 = system.join::<NX>(&refr.state0, &q0, &u0)?;
     // A singular start (a body at a primary's center, a singular mass matrix) is named here,
@@ -862,15 +863,15 @@ where
 }
 
 /// The samples of a run as rows, the last at the run's last state.
-fn tabulate<M, const NQ: usize, const NU: usize, const NB: usize>(
-    system: &CoupledSystem<M, NQ, NU, NB>,
+fn tabulate<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize>(
+    system: &CoupledSystem<M, NQ, NU, NB, NA>,
     root: &FloatingRoot,
     refr: &Reference,
     result: &RunResult<NQ, NU>,
     period_s: Option<f64>,
 ) -> Trajectory
 where
-    M: KaneModel<NQ, NU, NB>,
+    M: KaneModel<NQ, NU, NB, NA>,
 {
     let joints: Vec<(usize, String, f64)> = M::JOINTS
         .iter()
@@ -938,12 +939,12 @@ where
 }
 
 /// Every user load source's outputs at a sample, in source order.
-fn load_outputs<M, const NQ: usize, const NU: usize, const NB: usize>(
-    system: &CoupledSystem<M, NQ, NU, NB>,
+fn load_outputs<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize>(
+    system: &CoupledSystem<M, NQ, NU, NB, NA>,
     smp: &Sample<NQ, NU>,
 ) -> Vec<(String, f64)>
 where
-    M: KaneModel<NQ, NU, NB>,
+    M: KaneModel<NQ, NU, NB, NA>,
 {
     if system.user_loads.is_empty() {
         return Vec::new();

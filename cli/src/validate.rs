@@ -57,14 +57,14 @@ pub fn nonnegative(key: &str, x: f64) -> Result<f64, Error> {
 /// the Moon (point-mass gravity is singular at their centers), and the mass matrix A(q)
 /// positive definite (it is singular when a body that can turn has no inertia about the axis).
 /// `reference` is the reference point's position (nondimensional).
-pub fn check_state<M, const NQ: usize, const NU: usize, const NB: usize>(
+pub fn check_state<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize>(
     model: &M,
     reference: [f64; 3],
     q: &SVector<f64, NQ>,
     u: &SVector<f64, NU>,
 ) -> Result<(), Error>
 where
-    M: KaneModel<NQ, NU, NB>,
+    M: KaneModel<NQ, NU, NB, NA>,
 {
     let o = Vector3::from(reference) * L_STAR_M;
     let radii = [("the Earth", EARTH_RADIUS_KM), ("the Moon", MOON_RADIUS_KM)];
@@ -87,7 +87,7 @@ where
         return Err(Error::NotFinite(format!(
             "the mass matrix A(q) is singular: check the model's masses and inertias (a body that can turn needs a positive inertia about every axis it turns about; model `{}` has parameters {})",
             M::NAME,
-            parameter_keys::<M, NQ, NU, NB>().join(", ")
+            parameter_keys::<M, NQ, NU, NB, NA>().join(", ")
         )));
     }
     Ok(())
@@ -118,9 +118,10 @@ pub fn unit_euler_parameters(key: &str, e: [f64; 4]) -> Result<[f64; 4], Error> 
 
 /// The parameter keys an input must give: every parameter field but the frame's rate, which
 /// is set to Omega.
-pub fn parameter_keys<M, const NQ: usize, const NU: usize, const NB: usize>() -> Vec<&'static str>
+pub fn parameter_keys<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize>(
+) -> Vec<&'static str>
 where
-    M: KaneModel<NQ, NU, NB>,
+    M: KaneModel<NQ, NU, NB, NA>,
 {
     let rate = match M::REFERENCE {
         ReferenceFrame::Rotating {
@@ -138,16 +139,16 @@ where
 
 /// Sets the model's parameters from `params` (exactly the keys of [`parameter_keys`]), sets a
 /// rate parameter to `rate` (rad/s), and checks every body's mass properties.
-pub fn configure<M, const NQ: usize, const NU: usize, const NB: usize>(
+pub fn configure<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize>(
     model: &mut M,
     name: &str,
     params: &BTreeMap<String, f64>,
     rate: f64,
 ) -> Result<(), Error>
 where
-    M: KaneModel<NQ, NU, NB>,
+    M: KaneModel<NQ, NU, NB, NA>,
 {
-    let keys = parameter_keys::<M, NQ, NU, NB>();
+    let keys = parameter_keys::<M, NQ, NU, NB, NA>();
     let expected = keys.join(", ");
     if let Some(key) = params.keys().find(|k| !keys.contains(&k.as_str())) {
         return Err(Error::UnknownParameter {

@@ -766,19 +766,17 @@ pub fn generate(model: &Model, eq: &mut Equations) -> Generated {
     let joints = joints_tokens(model);
     let floating = floating_root_tokens(model);
     let (nx, ns) = (6 + nq + nu, nq + nu);
-    // The generic runners (scenarios, registries) drive models without actuator inputs only.
-    let sizes = (na == 0).then(|| {
-        quote! {
-            impl #rt::ModelSizes for #ident {
-                const NQ: usize = #nq;
-                const NU: usize = #nu;
-                const NB: usize = #nb;
-                fn with_sizes<V: #rt::SizeVisitor<Self>>(visitor: V) -> V::Output {
-                    visitor.visit::<#nq, #nu, #nb, #nx, #ns>()
-                }
+    let sizes = quote! {
+        impl #rt::ModelSizes for #ident {
+            const NQ: usize = #nq;
+            const NU: usize = #nu;
+            const NB: usize = #nb;
+            const NA: usize = #na;
+            fn with_sizes<V: #rt::SizeVisitor<Self>>(visitor: V) -> V::Output {
+                visitor.visit::<#nq, #nu, #nb, #na, #nx, #ns>()
             }
         }
-    });
+    };
     let default_fields = model.fields.iter();
     let emit = Emit {
         model,

@@ -1,6 +1,6 @@
 //! A bus with three reaction wheels along its axes (9 degrees of freedom): the wheels are
-//! bodies on revolute joints of the bus, driven by motor torques that a load source supplies
-//! (`kane_runtime::control::pd::WheelPd`).
+//! bodies on revolute joints of the bus, each driven by its joint's motor, an actuator input
+//! that a load source supplies (`kane_runtime::control::pd::WheelPd`).
 
 use kane_runtime::kane_model;
 
@@ -10,6 +10,8 @@ use kane_runtime::kane_model;
 /// wheel angles relative to the bus (rad), and delta = r^{G*/O} in a components (m).
 /// u = (u1, u2, u3, w1, w2, w3, u5, u6, u7): omega^{a b} in b (rad/s), the wheel rates relative
 /// to the bus (rad/s), and d^n/dt r^{B*/O} in b (m/s).
+/// Actuator inputs (m1, m2, m3): the motor torque on each wheel about its axis (N m), its
+/// reaction on the bus.
 #[kane_model(
     reference = rotating(axis = 3, rate = omega),
     root = floating(B,
@@ -21,11 +23,11 @@ use kane_runtime::kane_model;
     body(W1, mass = m_w, inertia = diag(j_axial, j_transverse, j_transverse)),
     body(W2, mass = m_w, inertia = diag(j_transverse, j_axial, j_transverse)),
     body(W3, mass = m_w, inertia = diag(j_transverse, j_transverse, j_axial)),
-    joint(revolute(B -> W1, axis = 1, angle = a1, speed = w1,
+    joint(revolute(B -> W1, axis = 1, angle = a1, speed = w1, actuator = m1,
         at = [d, 0.0, 0.0], to_child = [0.0, 0.0, 0.0])),
-    joint(revolute(B -> W2, axis = 2, angle = a2, speed = w2,
+    joint(revolute(B -> W2, axis = 2, angle = a2, speed = w2, actuator = m2,
         at = [0.0, d, 0.0], to_child = [0.0, 0.0, 0.0])),
-    joint(revolute(B -> W3, axis = 3, angle = a3, speed = w3,
+    joint(revolute(B -> W3, axis = 3, angle = a3, speed = w3, actuator = m3,
         at = [0.0, 0.0, d], to_child = [0.0, 0.0, 0.0])),
 )]
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -396,7 +396,7 @@ pub trait KaneModel<const NQ: usize, const NU: usize, const NB: usize, const NA:
 /// `#[kane_model]` implements [`ModelSizes::with_sizes`], which calls
 /// [`SizeVisitor::visit`] with the sizes written out as literals: code that runs any model
 /// (a scenario runner, a registry of models) is written once as a visitor and never names
-/// `NQ`, `NU`, `NB` or `6 + NQ + NU` by hand.
+/// `NQ`, `NU`, `NB`, `NA` or `6 + NQ + NU` by hand.
 pub trait ModelSizes: Sized {
     /// Number of generalized coordinates.
     const NQ: usize;
@@ -404,7 +404,9 @@ pub trait ModelSizes: Sized {
     const NU: usize;
     /// Number of bodies.
     const NB: usize;
-    /// Calls `visitor.visit::<NQ, NU, NB, {6 + NQ + NU}, {NQ + NU}>()`.
+    /// Number of joint actuator inputs.
+    const NA: usize;
+    /// Calls `visitor.visit::<NQ, NU, NB, NA, {6 + NQ + NU}, {NQ + NU}>()`.
     fn with_sizes<V: SizeVisitor<Self>>(visitor: V) -> V::Output;
 }
 
@@ -412,13 +414,21 @@ pub trait ModelSizes: Sized {
 pub trait SizeVisitor<M> {
     /// What the visit returns.
     type Output;
-    /// `NX = 6 + NQ + NU` is the coupled state with the reference integrated alongside,
-    /// `NS = NQ + NU` the coupled state about a stored reference.
-    fn visit<const NQ: usize, const NU: usize, const NB: usize, const NX: usize, const NS: usize>(
+    /// `NA` is the number of joint actuator inputs, `NX = 6 + NQ + NU` the coupled state with
+    /// the reference integrated alongside, `NS = NQ + NU` the coupled state about a stored
+    /// reference.
+    fn visit<
+        const NQ: usize,
+        const NU: usize,
+        const NB: usize,
+        const NA: usize,
+        const NX: usize,
+        const NS: usize,
+    >(
         self,
     ) -> Self::Output
     where
-        M: KaneModel<NQ, NU, NB>;
+        M: KaneModel<NQ, NU, NB, NA>;
 }
 
 /// Parameters given by name that do not match a model's: from the `from_parameters`

@@ -37,6 +37,36 @@ fn a_reaction_wheel_slew_reaches_its_target_and_writes_the_wheel_momentum() {
         .map(|r| r[col("W3_momentum_Nms")].abs())
         .fold(0.0, f64::max);
     assert!(peak > 0.5, "{peak}");
+    // Each wheel's inertial axial momentum changes by its motor torque (the joint's actuator
+    // input; symmetric wheels through their joints feel no other axial torque but the
+    // gravity gradient's, ~1e-12 N m): Simpson's rule over the 2 s samples (an even number of
+    // intervals).
+    let dt = rows[1][col("t_s")] - rows[0][col("t_s")];
+    assert_eq!(rows.len() % 2, 1, "{} samples", rows.len());
+    for w in ["W1", "W2", "W3"] {
+        let (h, m) = (
+            col(&format!("{w}_momentum_Nms")),
+            col(&format!("{w}_motor_torque_Nm")),
+        );
+        let weight = |k: usize| match k {
+            0 => 1.0,
+            k if k == rows.len() - 1 => 1.0,
+            k if k % 2 == 1 => 4.0,
+            _ => 2.0,
+        };
+        let impulse: f64 = rows
+            .iter()
+            .enumerate()
+            .map(|(k, r)| weight(k) * r[m] * dt / 3.0)
+            .sum();
+        let peak = rows.iter().map(|r| r[m].abs()).fold(0.0, f64::max);
+        let change = last[h] - first[h];
+        eprintln!("{w}: momentum change {change:e} N m s, motor impulse {impulse:e} N m s");
+        assert!(
+            (change - impulse).abs() < 1e-4 * peak * dt,
+            "{w}: {change} vs {impulse}"
+        );
+    }
     assert!(out.join("loads.png").exists());
 }
 

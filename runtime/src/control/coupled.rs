@@ -75,13 +75,13 @@ impl Hold {
 }
 
 /// delta (m) and d^a/dt delta (m/s), a-frame components, of a coupled state's q and u.
-fn delta_and_rate<M, const NQ: usize, const NU: usize, const NB: usize>(
-    system: &CoupledSystem<M, NQ, NU, NB>,
+fn delta_and_rate<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize>(
+    system: &CoupledSystem<M, NQ, NU, NB, NA>,
     q: &SVector<f64, NQ>,
     u: &SVector<f64, NU>,
 ) -> (Vector3<f64>, Vector3<f64>)
 where
-    M: KaneModel<NQ, NU, NB>,
+    M: KaneModel<NQ, NU, NB, NA>,
 {
     let p = system.root.position;
     let qd = system.model.qdot(q, u);
@@ -93,14 +93,14 @@ where
 
 /// G*'s barycentric state (nondimensional, `a` frame) from the reference state and q, u:
 /// O's state plus delta and d^a/dt delta.
-pub fn gstar_state<M, const NQ: usize, const NU: usize, const NB: usize>(
-    system: &CoupledSystem<M, NQ, NU, NB>,
+pub fn gstar_state<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize>(
+    system: &CoupledSystem<M, NQ, NU, NB, NA>,
     reference: &State,
     q: &SVector<f64, NQ>,
     u: &SVector<f64, NU>,
 ) -> State
 where
-    M: KaneModel<NQ, NU, NB>,
+    M: KaneModel<NQ, NU, NB, NA>,
 {
     let (d, rate) = delta_and_rate(system, q, u);
     let velocity_unit = L_STAR_M / t_star_s();
@@ -115,8 +115,8 @@ where
 /// q and u with the root turned to the normal `u_l` at `t_s` (s) with the hold rates, delta
 /// and d^a/dt delta as given, every joint slot from `q`, `u`.
 #[allow(clippy::too_many_arguments)]
-fn turned_state<M, const NQ: usize, const NU: usize, const NB: usize>(
-    system: &CoupledSystem<M, NQ, NU, NB>,
+fn turned_state<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize>(
+    system: &CoupledSystem<M, NQ, NU, NB, NA>,
     hold: &Hold,
     t_s: f64,
     delta: Vector3<f64>,
@@ -126,7 +126,7 @@ fn turned_state<M, const NQ: usize, const NU: usize, const NB: usize>(
     u_l: &Vector3<f64>,
 ) -> (SVector<f64, NQ>, SVector<f64, NU>)
 where
-    M: KaneModel<NQ, NU, NB>,
+    M: KaneModel<NQ, NU, NB, NA>,
 {
     let c = hold_dcm(t_s / t_star_s(), u_l);
     InitialConditions {
@@ -140,15 +140,22 @@ where
 
 /// The coupled state `y` (at `t_s`, s) after the turn to the normal `u_l`: G*'s position and
 /// velocity and the joints unchanged, the root's attitude and rates those of the hold.
-pub fn turn<M, const NQ: usize, const NU: usize, const NB: usize, const NX: usize>(
-    system: &CoupledSystem<M, NQ, NU, NB>,
+pub fn turn<
+    M,
+    const NQ: usize,
+    const NU: usize,
+    const NB: usize,
+    const NA: usize,
+    const NX: usize,
+>(
+    system: &CoupledSystem<M, NQ, NU, NB, NA>,
     hold: &Hold,
     t_s: f64,
     y: &SVector<f64, NX>,
     u_l: &Vector3<f64>,
 ) -> Result<SVector<f64, NX>, CoupledError>
 where
-    M: KaneModel<NQ, NU, NB>,
+    M: KaneModel<NQ, NU, NB, NA>,
 {
     let (reference, q, u) = system.split(t_s, y)?;
     let (d, rate) = delta_and_rate(system, &q, &u);
@@ -186,10 +193,11 @@ pub struct CoupledSegments<
     const NQ: usize,
     const NU: usize,
     const NB: usize,
+    const NA: usize,
     const NX: usize,
 > {
     /// The coupled system (model, loads, reference source).
-    pub system: &'a CoupledSystem<M, NQ, NU, NB>,
+    pub system: &'a CoupledSystem<M, NQ, NU, NB, NA>,
     /// The reference orbit, for O's state at a segment's start.
     pub reference: &'a ReferenceTrajectory,
     /// The attitude rates given at each turn.
@@ -208,10 +216,10 @@ pub struct CoupledSegments<
     pub interrupt: Option<Shared<AtomicBool>>,
 }
 
-impl<M, const NQ: usize, const NU: usize, const NB: usize, const NX: usize>
-    CoupledSegments<'_, M, NQ, NU, NB, NX>
+impl<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize, const NX: usize>
+    CoupledSegments<'_, M, NQ, NU, NB, NA, NX>
 where
-    M: KaneModel<NQ, NU, NB> + Sync,
+    M: KaneModel<NQ, NU, NB, NA> + Sync,
 {
     /// The coupled state at `tau0` (nondimensional) for G* at `s0` turned to `u_l`.
     pub fn start_state(
@@ -240,10 +248,10 @@ where
     }
 }
 
-impl<M, const NQ: usize, const NU: usize, const NB: usize, const NX: usize> SegmentModel
-    for CoupledSegments<'_, M, NQ, NU, NB, NX>
+impl<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize, const NX: usize>
+    SegmentModel for CoupledSegments<'_, M, NQ, NU, NB, NA, NX>
 where
-    M: KaneModel<NQ, NU, NB> + Sync,
+    M: KaneModel<NQ, NU, NB, NA> + Sync,
 {
     fn propagate(
         &self,

@@ -166,19 +166,28 @@ impl<const NQ: usize, const NU: usize> Pieces<NQ, NU> {
 }
 
 /// The shared machinery of both flights.
-struct Flyer<'a, 'b, M, const NQ: usize, const NU: usize, const NB: usize, const NX: usize> {
-    segments: &'a CoupledSegments<'b, M, NQ, NU, NB, NX>,
+struct Flyer<
+    'a,
+    'b,
+    M,
+    const NQ: usize,
+    const NU: usize,
+    const NB: usize,
+    const NA: usize,
+    const NX: usize,
+> {
+    segments: &'a CoupledSegments<'b, M, NQ, NU, NB, NA, NX>,
     reference: &'a ReferenceTrajectory,
     opts: &'a RunOptions<NX>,
     progress: &'a mut dyn FnMut(f64),
 }
 
-impl<M, const NQ: usize, const NU: usize, const NB: usize, const NX: usize>
-    Flyer<'_, '_, M, NQ, NU, NB, NX>
+impl<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize, const NX: usize>
+    Flyer<'_, '_, M, NQ, NU, NB, NA, NX>
 where
-    M: KaneModel<NQ, NU, NB> + Sync,
+    M: KaneModel<NQ, NU, NB, NA> + Sync,
 {
-    fn system(&self) -> &CoupledSystem<M, NQ, NU, NB> {
+    fn system(&self) -> &CoupledSystem<M, NQ, NU, NB, NA> {
         self.segments.system
     }
 
@@ -463,15 +472,22 @@ fn infeasible(
 ///
 /// A first design that has no solution is [`ControlError::Infeasible`], with the best miss,
 /// the constraints at their limits, and the largest recoverable part of the drift.
-pub fn fly_turn_and_hold<M, const NQ: usize, const NU: usize, const NB: usize, const NX: usize>(
-    segments: &CoupledSegments<'_, M, NQ, NU, NB, NX>,
+pub fn fly_turn_and_hold<
+    M,
+    const NQ: usize,
+    const NU: usize,
+    const NB: usize,
+    const NA: usize,
+    const NX: usize,
+>(
+    segments: &CoupledSegments<'_, M, NQ, NU, NB, NA, NX>,
     y0: SVector<f64, NX>,
     opts: &RunOptions<NX>,
     plan: &TurnAndHoldPlan,
     progress: &mut dyn FnMut(f64),
 ) -> Result<ControlledRun<NQ, NU>, ControlError>
 where
-    M: KaneModel<NQ, NU, NB> + Sync,
+    M: KaneModel<NQ, NU, NB, NA> + Sync,
 {
     check_window(opts, plan.t_start_s, plan.t_end_s)?;
     if plan.iterations == 0 {
@@ -584,15 +600,22 @@ fn check_window<const NX: usize>(
 /// re-plan, then every spacing a design over the horizon from G*'s coupled state, of which the
 /// first segment is flown, until the run's end. A re-plan that does not converge still flies its
 /// best iterate's first normal (the next re-plan starts afresh) and is recorded as such.
-pub fn fly_station_keeping<M, const NQ: usize, const NU: usize, const NB: usize, const NX: usize>(
-    segments: &CoupledSegments<'_, M, NQ, NU, NB, NX>,
+pub fn fly_station_keeping<
+    M,
+    const NQ: usize,
+    const NU: usize,
+    const NB: usize,
+    const NA: usize,
+    const NX: usize,
+>(
+    segments: &CoupledSegments<'_, M, NQ, NU, NB, NA, NX>,
     y0: SVector<f64, NX>,
     opts: &RunOptions<NX>,
     plan: &StationKeepingPlan,
     progress: &mut dyn FnMut(f64),
 ) -> Result<ControlledRun<NQ, NU>, ControlError>
 where
-    M: KaneModel<NQ, NU, NB> + Sync,
+    M: KaneModel<NQ, NU, NB, NA> + Sync,
 {
     let ok = |x: f64| x.is_finite() && x > 0.0;
     if !(ok(plan.spacing_s) && ok(plan.horizon_s))

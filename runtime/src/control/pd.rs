@@ -15,7 +15,7 @@
 use nalgebra::{Matrix3, Vector3};
 
 use crate::attitude::{dcm_from_euler_parameters, euler_parameters_from_dcm};
-use crate::loads::user::{LoadContext, LoadSource, ModelInfo};
+use crate::loads::user::{LoadContext, LoadSource, LoadsMut, ModelInfo};
 use crate::model::{JointAxis, JointType};
 
 /// The PD law on the floating root of a model.
@@ -118,8 +118,8 @@ impl LoadSource for PdAttitude {
         "pd_attitude"
     }
 
-    fn add(&self, ctx: &LoadContext, _force: &mut [Vector3<f64>], torque: &mut [Vector3<f64>]) {
-        torque[self.body] += self.law.torque(ctx.q, ctx.u);
+    fn add(&self, ctx: &LoadContext, loads: &mut LoadsMut) {
+        loads.torque[self.body] += self.law.torque(ctx.q, ctx.u);
     }
 
     fn outputs(&self, ctx: &LoadContext) -> Vec<(String, f64)> {
@@ -133,30 +133,32 @@ impl LoadSource for PdAttitude {
     }
 }
 
-/// One reaction wheel: a body on a revolute joint of the root.
+/// One reaction wheel: a body on a revolute joint of the root, driven by the joint's motor.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Wheel {
     body: usize,
     name: &'static str,
     /// Joint axis, 0-based, in the root's (and the wheel's) frame.
     axis: usize,
+    /// The joint's actuator input in [`LoadsMut::joint`].
+    input: usize,
 }
 
 /// The PD law realised by reaction wheels: every body on a revolute joint of the root is a
-/// wheel about its joint axis; each wheel's motor torques the wheel by m_k = -T . a_k about
-/// its axis and the root by -m_k a_k, so the root receives T projected on the wheel axes (all
-/// of T for three wheels along the root's axes) and the total angular momentum is unchanged
-/// (the motor torques are internal).
+/// wheel about its joint axis, and the joint's `actuator` is its motor; each motor torques its
+/// wheel by m_k = -T . a_k about the axis (the generated equations apply the reaction -m_k a_k
+/// to the root), so the root receives T projected on the wheel axes (all of T for three wheels
+/// along the root's axes) and the total angular momentum is unchanged (the motor torques are
+/// internal).
 #[derive(Clone, Debug)]
 pub struct WheelPd {
     /// The law.
     pub law: PdLaw,
-    root: usize,
     wheels: Vec<Wheel>,
 }
 
 impl WheelPd {
-    /// The wheels of `info`: its root's revolute children.
+    /// The wheels of `info`: its root's revolute children, each joint with an actuator input.
     pub fn new(info: &ModelInfo, law: PdLaw) -> Result<WheelPd, String> {
         let root = info
             .root
@@ -170,6 +172,13 @@ impl WheelPd {
                     body: j.child,
                     name: info.body_names[j.child],
                     axis: axis - 1,
+                    input: j.actuator.ok_or_else(|| {
+                        format!(
+                            "the joint of wheel `{}` of model `{}` has no motor: declare \
+                             `actuator = <name>` on it",
+                            info.body_names[j.child], info.name
+                        )
+                    })?,
                 }),
                 JointType::Revolute { .. } => {
                     return Err(format!(
@@ -187,11 +196,7 @@ impl WheelPd {
                 info.name
             ));
         }
-        Ok(WheelPd {
-            law,
-            root: root.body,
-            wheels,
-        })
+        Ok(WheelPd { law, wheels })
     }
 
     /// Motor torque of each wheel (N m about its axis) at `q`, `u`.
@@ -206,10 +211,9 @@ impl LoadSource for WheelPd {
         "wheel_pd"
     }
 
-    fn add(&self, ctx: &LoadContext, _force: &mut [Vector3<f64>], torque: &mut [Vector3<f64>]) {
+    fn add(&self, ctx: &LoadContext, loads: &mut LoadsMut) {
         for (w, m) in self.wheels.iter().zip(self.motor_torques(ctx.q, ctx.u)) {
-            torque[w.body][w.axis] += m;
-            torque[self.root][w.axis] -= m;
+            loads.joint[w.input] += m;
         }
     }
 

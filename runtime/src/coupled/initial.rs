@@ -46,7 +46,7 @@ impl Default for InitialConditions {
 impl InitialConditions {
     /// q and u at t = 0: the root's slots from these conditions, every other slot (the joints)
     /// as given in `q` and `u`.
-    pub fn state<M, const NQ: usize, const NU: usize, const NB: usize>(
+    pub fn state<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize>(
         &self,
         model: &M,
         root: &FloatingRoot,
@@ -54,7 +54,7 @@ impl InitialConditions {
         mut u: SVector<f64, NU>,
     ) -> (SVector<f64, NQ>, SVector<f64, NU>)
     where
-        M: KaneModel<NQ, NU, NB>,
+        M: KaneModel<NQ, NU, NB, NA>,
     {
         for k in 0..4 {
             q[root.orientation[k]] = self.orientation[k];

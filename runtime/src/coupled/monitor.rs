@@ -29,8 +29,10 @@ pub fn euler_norm_error<const NQ: usize>(root: &FloatingRoot, q: &SVector<f64, N
     (n2.sqrt() - 1.0).abs()
 }
 
-impl<M: KaneModel<NQ, NU, NB>, const NQ: usize, const NU: usize, const NB: usize>
-    CoupledSystem<M, NQ, NU, NB>
+impl<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize>
+    CoupledSystem<M, NQ, NU, NB, NA>
+where
+    M: KaneModel<NQ, NU, NB, NA>,
 {
     /// The Jacobi constant of the reference state, if the reference is natural.
     pub fn reference_jacobi(&self, reference: &State) -> Option<f64> {

@@ -205,8 +205,10 @@ fn failure_cause(e: &IntegrateError) -> &'static str {
     }
 }
 
-impl<M: KaneModel<NQ, NU, NB>, const NQ: usize, const NU: usize, const NB: usize>
-    CoupledSystem<M, NQ, NU, NB>
+impl<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize>
+    CoupledSystem<M, NQ, NU, NB, NA>
+where
+    M: KaneModel<NQ, NU, NB, NA>,
 {
     /// Moves the reference point O onto G*: the new reference is the point-mass trajectory
     /// through G* (position and velocity), delta becomes zero, and the root's velocity relative
@@ -243,14 +245,14 @@ impl<M: KaneModel<NQ, NU, NB>, const NQ: usize, const NU: usize, const NB: usize
 
 /// Runs the coupled system from `y0` (layout: reference if integrated, then q, u). `progress`
 /// is called after every accepted step with the current time (s).
-pub fn run<M, const NQ: usize, const NU: usize, const NB: usize, const NX: usize>(
-    system: &CoupledSystem<M, NQ, NU, NB>,
+pub fn run<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize, const NX: usize>(
+    system: &CoupledSystem<M, NQ, NU, NB, NA>,
     y0: SVector<f64, NX>,
     opts: &RunOptions<NX>,
     progress: &mut dyn FnMut(f64),
 ) -> Result<RunResult<NQ, NU>, CoupledError>
 where
-    M: KaneModel<NQ, NU, NB>,
+    M: KaneModel<NQ, NU, NB, NA>,
 {
     system.reference_slots::<NX>()?;
     if opts.rectify_above_m.is_some() && matches!(system.reference, ReferenceSource::Stored(_)) {

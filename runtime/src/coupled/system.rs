@@ -7,7 +7,7 @@ use nalgebra::{SMatrix, SVector, Vector3};
 use crate::constants::{omega_rad_s, t_star_s};
 use crate::cr3bp::{Dynamics, Forcing, ReferenceTrajectory, State};
 use crate::loads::jacobian::{body_loads_with_jacobian, chain, BodyLoadJacobian};
-use crate::loads::user::{LoadContext, LoadSource};
+use crate::loads::user::{LoadContext, LoadSource, LoadsMut};
 use crate::loads::{body_loads, Environment, SailEnvironment};
 use crate::model::{
     BodyKinematics, FloatingRoot, Jacobian, KaneModel, Loads, LoadsJacobian, MassProperties,
@@ -84,8 +84,10 @@ pub enum CoupledError {
     OutsideReference(f64),
 }
 
-/// One model in one environment about one reference.
-pub struct CoupledSystem<M, const NQ: usize, const NU: usize, const NB: usize> {
+/// One model in one environment about one reference; `NA` is the model's number of joint
+/// actuator inputs (0 for most), set by the user loads ([`LoadSource`]).
+pub struct CoupledSystem<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize = 0>
+{
     /// The generated model, in the rotating Earth-Moon frame `a`.
     pub model: M,
     /// Mass and inertia of each body (kg, kg m^2 about the center of mass, body axes), taken
@@ -106,8 +108,10 @@ pub struct CoupledSystem<M, const NQ: usize, const NU: usize, const NB: usize> {
 /// 1e-10 of their size.
 const USER_LOAD_STEP: f64 = 1e-6;
 
-impl<M: KaneModel<NQ, NU, NB>, const NQ: usize, const NU: usize, const NB: usize>
-    CoupledSystem<M, NQ, NU, NB>
+impl<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize>
+    CoupledSystem<M, NQ, NU, NB, NA>
+where
+    M: KaneModel<NQ, NU, NB, NA>,
 {
     /// The environment's reference sail is taken from the reference's own forcing, so the two
     /// cannot disagree; a spacecraft without a sail about a sail reference feels minus the
@@ -165,7 +169,7 @@ impl<M: KaneModel<NQ, NU, NB>, const NQ: usize, const NU: usize, const NB: usize
         q: &SVector<f64, NQ>,
         u: &SVector<f64, NU>,
         k: &[BodyKinematics; NB],
-    ) -> Loads<NB> {
+    ) -> Loads<NB, NA> {
         let r: [f64; 6] = (*reference).into();
         let mut loads = body_loads(t, &r, k, &self.mass, &self.environment);
         self.add_user_loads(t, reference, q, u, k, &mut loads);
@@ -180,7 +184,7 @@ impl<M: KaneModel<NQ, NU, NB>, const NQ: usize, const NU: usize, const NB: usize
         q: &SVector<f64, NQ>,
         u: &SVector<f64, NU>,
         k: &[BodyKinematics; NB],
-        loads: &mut Loads<NB>,
+        loads: &mut Loads<NB, NA>,
     ) {
         if self.user_loads.is_empty() {
             return;
@@ -193,21 +197,22 @@ impl<M: KaneModel<NQ, NU, NB>, const NQ: usize, const NU: usize, const NB: usize
             kinematics: k,
             mass: &self.mass,
         };
+        let mut view = LoadsMut::of(loads);
         for source in &self.user_loads {
-            source.add(&ctx, &mut loads.force, &mut loads.torque);
+            source.add(&ctx, &mut view);
         }
     }
 
     /// The user loads' Jacobian with respect to q and u by central differences (through the
-    /// model's kinematics), body-frame components.
+    /// model's kinematics): body-frame components, and the joint actuator inputs.
     fn user_loads_jacobian(
         &self,
         t: f64,
         reference: &State,
         q: &SVector<f64, NQ>,
         u: &SVector<f64, NU>,
-    ) -> LoadsJacobian<NQ, NU, NB> {
-        let mut jac = LoadsJacobian::<NQ, NU, NB>::zero();
+    ) -> LoadsJacobian<NQ, NU, NB, NA> {
+        let mut jac = LoadsJacobian::<NQ, NU, NB, NA>::zero();
         let user = |q: &SVector<f64, NQ>, u: &SVector<f64, NU>| {
             let mut l = Loads::zero();
             self.add_user_loads(t, reference, q, u, &self.model.kinematics(q, u), &mut l);
@@ -226,6 +231,13 @@ impl<M: KaneModel<NQ, NU, NB>, const NQ: usize, const NU: usize, const NB: usize
                 user(&q2, &u2)
             };
             let (plus, minus) = (shifted(1.0), shifted(-1.0));
+            let dj =
+                SVector::<f64, NA>::from_fn(|a, _| (plus.joint[a] - minus.joint[a]) / (2.0 * h));
+            if j < NQ {
+                jac.joint_q.set_column(j, &dj);
+            } else {
+                jac.joint_u.set_column(j - NQ, &dj);
+            }
             for b in 0..NB {
                 let df = (plus.force[b] - minus.force[b]) / (2.0 * h);
                 let dt = (plus.torque[b] - minus.torque[b]) / (2.0 * h);
@@ -341,7 +353,7 @@ impl<M: KaneModel<NQ, NU, NB>, const NQ: usize, const NU: usize, const NB: usize
     ) -> (
         SVector<f64, NQ>,
         SVector<f64, NU>,
-        Jacobian<NQ, NU, NB>,
+        Jacobian<NQ, NU, NB, NA>,
         SMatrix<f64, NU, 6>,
     ) {
         let state = *reference;
@@ -361,6 +373,8 @@ impl<M: KaneModel<NQ, NU, NB>, const NQ: usize, const NU: usize, const NB: usize
                     dl.torque_q[b] += du.torque_q[b];
                     dl.torque_u[b] += du.torque_u[b];
                 }
+                dl.joint_q += du.joint_q;
+                dl.joint_u += du.joint_u;
             }
             (loads, Some(dl))
         });

@@ -115,13 +115,13 @@ fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
 /// The loads of [`super::body_loads`] (the same values, computed the same way) and, per body,
 /// their Jacobian with respect to the body's kinematics and the reference state. Arguments as
 /// for [`super::body_loads`]: `t` in s, `reference` the nondimensional CR3BP state of O.
-pub fn body_loads_with_jacobian<const NB: usize>(
+pub fn body_loads_with_jacobian<const NB: usize, const NA: usize>(
     t: f64,
     reference: &[f64; 6],
     kinematics: &[BodyKinematics; NB],
     mass: &[MassProperties; NB],
     environment: &Environment,
-) -> (Loads<NB>, [BodyLoadJacobian; NB]) {
+) -> (Loads<NB, NA>, [BodyLoadJacobian; NB]) {
     let mut loads = Loads::zero();
     let r_o = Vector3::new(reference[0], reference[1], reference[2]) * L_STAR_M;
     let tau = t / t_star_s();
@@ -212,11 +212,11 @@ pub fn body_loads_with_jacobian<const NB: usize>(
 /// d(loads)/d(q, u) from the loads' Jacobian with respect to the kinematics and a model's
 /// generated kinematics Jacobian ([`crate::KaneModel::derivatives_with_jacobian`] hands it to
 /// the loads closure), by the chain rule. The reference state is held fixed.
-pub fn chain<const NQ: usize, const NU: usize, const NB: usize>(
+pub fn chain<const NQ: usize, const NU: usize, const NB: usize, const NA: usize>(
     loads: &[BodyLoadJacobian; NB],
     kinematics: &[KinematicsJacobian<NQ, NU>; NB],
-) -> LoadsJacobian<NQ, NU, NB> {
-    let mut out = LoadsJacobian::<NQ, NU, NB>::zero();
+) -> LoadsJacobian<NQ, NU, NB, NA> {
+    let mut out = LoadsJacobian::<NQ, NU, NB, NA>::zero();
     for b in 0..NB {
         let (l, k) = (&loads[b], &kinematics[b]);
         // The environment's loads do not depend on omega and v: skip those products when
@@ -409,7 +409,8 @@ mod tests {
         let (reference, kin, mass) = setup();
         let env = environment();
         let t = 2.0e5;
-        let (loads, jac) = body_loads_with_jacobian(t, &reference, &kin, &mass, &env);
+        let (loads, jac): (Loads<2>, _) =
+            body_loads_with_jacobian(t, &reference, &kin, &mass, &env);
         assert_eq!(loads, body_loads(t, &reference, &kin, &mass, &env));
         let flat = |l: &Loads<2>, b: usize| {
             let mut v = l.force[b].as_slice().to_vec();

@@ -48,13 +48,13 @@ pub fn primaries() -> [(Vector3<f64>, f64); 2] {
 /// Forces are `F_i - m_i a^O` (gravity difference in Encke form, plus the sail force less the
 /// reference's own sail acceleration), torques are gravity-gradient torques; both in body-frame
 /// components, as [`crate::KaneModel`] expects.
-pub fn body_loads<const NB: usize>(
+pub fn body_loads<const NB: usize, const NA: usize>(
     t: f64,
     reference: &[f64; 6],
     kinematics: &[BodyKinematics; NB],
     mass: &[MassProperties; NB],
     environment: &Environment,
-) -> Loads<NB> {
+) -> Loads<NB, NA> {
     let r_o = Vector3::new(reference[0], reference[1], reference[2]) * L_STAR_M;
     let tau = t / t_star_s();
     let reference_sail = environment

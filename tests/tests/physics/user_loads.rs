@@ -4,7 +4,7 @@
 
 use std::sync::Arc;
 
-use kane_models::{ReactionWheels, RigidBody};
+use kane_models::{ReactionWheels, RigidBody, TwoBody};
 use kane_runtime::attitude::{dcm_from_euler_parameters, euler_parameters_from_dcm, r1, r3};
 use kane_runtime::constants::omega_rad_s;
 use kane_runtime::control::pd::{PdAttitude, PdLaw, WheelPd};
@@ -13,7 +13,7 @@ use kane_runtime::coupled::{
 };
 use kane_runtime::cr3bp::{halo_orbit, Branch, Cr3bp, LibrationPoint, PeriodicOrbit};
 use kane_runtime::integrate::{integrate, Dop853, Options};
-use kane_runtime::loads::user::{LoadContext, LoadSource, ModelInfo};
+use kane_runtime::loads::user::{LoadContext, LoadSource, LoadsMut, ModelInfo};
 use kane_runtime::loads::Environment;
 use kane_runtime::model::Loads;
 use kane_runtime::nalgebra::{SVector, Vector3};
@@ -31,11 +31,15 @@ fn rigid_body() -> RigidBody {
     }
 }
 
-/// The L1 halo of Az = 5000 km and the V.I rigid body about it with `controller`, gravity and
-/// gravity gradient.
-fn about_the_halo(
-    controller: Arc<dyn LoadSource>,
-) -> (PeriodicOrbit, CoupledSystem<RigidBody, 7, 6, 1>) {
+/// The L1 halo of Az = 5000 km and `model` about it in `environment` with `sources`.
+fn about_the_l1_halo<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize>(
+    model: M,
+    environment: Environment,
+    sources: Vec<Arc<dyn LoadSource>>,
+) -> (PeriodicOrbit, CoupledSystem<M, NQ, NU, NB, NA>)
+where
+    M: KaneModel<NQ, NU, NB, NA>,
+{
     let orbit = halo_orbit(
         &Cr3bp::default(),
         LibrationPoint::L1,
@@ -43,14 +47,19 @@ fn about_the_halo(
         5000.0,
     )
     .unwrap();
-    let system = CoupledSystem::new(
-        rigid_body(),
-        Environment::default(),
-        ReferenceSource::Integrated(orbit.dynamics),
-    )
-    .unwrap()
-    .with_user_loads(vec![controller]);
+    let reference = ReferenceSource::Integrated(orbit.dynamics);
+    let system = CoupledSystem::new(model, environment, reference)
+        .unwrap()
+        .with_user_loads(sources);
     (orbit, system)
+}
+
+/// The V.I rigid body about the L1 halo of Az = 5000 km with `controller`, gravity and
+/// gravity gradient.
+fn about_the_halo(
+    controller: Arc<dyn LoadSource>,
+) -> (PeriodicOrbit, CoupledSystem<RigidBody, 7, 6, 1>) {
+    about_the_l1_halo(rigid_body(), Environment::default(), vec![controller])
 }
 
 /// The V.I rigid body about the L1 halo of Az = 5000 km with `controller`, from `orientation`
@@ -90,7 +99,7 @@ fn fly_controlled(
 
 #[test]
 fn a_pd_controller_is_the_damped_oscillator_for_small_errors() {
-    let info = ModelInfo::of::<RigidBody, 7, 6, 1>();
+    let info = ModelInfo::of::<RigidBody, 7, 6, 1, 0>();
     let (i1, zeta, kp): (f64, f64, f64) = (7.083, 0.5, 0.01);
     let kd = 2.0 * zeta * (kp * i1).sqrt();
     let law = PdLaw::new(&info, kp, kd, IDENTITY, Vector3::zeros()).unwrap();
@@ -122,7 +131,7 @@ fn a_pd_controller_is_the_damped_oscillator_for_small_errors() {
 
 #[test]
 fn a_pd_controller_brings_a_large_error_to_the_target() {
-    let info = ModelInfo::of::<RigidBody, 7, 6, 1>();
+    let info = ModelInfo::of::<RigidBody, 7, 6, 1, 0>();
     let target = euler_parameters_from_dcm(&r3(0.4));
     let law = PdLaw::new(&info, 0.05, 0.8, target, Vector3::zeros()).unwrap();
     let pd = Arc::new(PdAttitude::new(&info, law).unwrap());
@@ -187,7 +196,7 @@ fn angular_momentum(
 #[test]
 fn reaction_wheels_turn_the_bus_and_keep_the_total_angular_momentum() {
     let model = wheel_spacecraft();
-    let info = ModelInfo::of::<ReactionWheels, 10, 9, 4>();
+    let info = ModelInfo::of::<ReactionWheels, 10, 9, 4, 3>();
     let law = PdLaw::new(&info, 0.2, 3.0, IDENTITY, Vector3::zeros()).unwrap();
     let wheels = WheelPd::new(&info, law).unwrap();
     let mass = model.mass_properties();
@@ -215,7 +224,7 @@ fn reaction_wheels_turn_the_bus_and_keep_the_total_angular_momentum() {
                 kinematics: k,
                 mass: &mass,
             };
-            wheels.add(&ctx, &mut l.force, &mut l.torque);
+            wheels.add(&ctx, &mut LoadsMut::of(&mut l));
             l
         });
         let mut out = SVector::<f64, 19>::zeros();
@@ -245,8 +254,8 @@ fn reaction_wheels_turn_the_bus_and_keep_the_total_angular_momentum() {
         "wheels: |H - H0| / |H0| <= {worst:e}; bus error after 600 s {} deg",
         law.error_deg(q.as_slice())
     );
-    // The motor torques are internal: H changes only by integration error and rounding
-    // (rtol 1e-12; measured 3e-15).
+    // The motor torques (the joints' actuator inputs) are internal: H changes only by
+    // integration error and rounding (rtol 1e-12; measured 3e-15).
     assert!(worst < 1e-12, "{worst:e}");
     // The bus has come to its target and to rest, its momentum now in the wheels.
     assert!(law.error_deg(q.as_slice()) < 0.01);
@@ -265,7 +274,7 @@ fn reaction_wheels_turn_the_bus_and_keep_the_total_angular_momentum() {
 
 #[test]
 fn controllers_check_what_they_are_given() {
-    let info = ModelInfo::of::<RigidBody, 7, 6, 1>();
+    let info = ModelInfo::of::<RigidBody, 7, 6, 1, 0>();
     assert!(PdLaw::new(&info, -1.0, 1.0, IDENTITY, Vector3::zeros()).is_err());
     assert!(PdLaw::new(&info, 1.0, f64::NAN, IDENTITY, Vector3::zeros()).is_err());
     assert!(PdLaw::new(&info, 1.0, 1.0, [0.0, 0.0, 0.0, 2.0], Vector3::zeros()).is_err());
@@ -274,10 +283,86 @@ fn controllers_check_what_they_are_given() {
     let e = WheelPd::new(&info, law).unwrap_err();
     assert!(e.contains("no body on a revolute joint"), "{e}");
     // A wheel on a tilted axis is not about the root's axes: an error, not a wrong torque.
-    let tilted = ModelInfo::of::<TiltedWheel, 8, 7, 2>();
+    let tilted = ModelInfo::of::<TiltedWheel, 8, 7, 2, 0>();
     let law = PdLaw::new(&tilted, 1.0, 1.0, IDENTITY, Vector3::zeros()).unwrap();
     let e = WheelPd::new(&tilted, law).unwrap_err();
     assert!(e.contains("wheel `W` of model `TiltedWheel`"), "{e}");
+    // A wheel whose joint declares no actuator has no motor to drive it.
+    let two_body = ModelInfo::of::<TwoBody, 8, 7, 2, 0>();
+    let law = PdLaw::new(&two_body, 1.0, 1.0, IDENTITY, Vector3::zeros()).unwrap();
+    let e = WheelPd::new(&two_body, law).unwrap_err();
+    assert!(
+        e.contains("wheel `R` of model `TwoBody` has no motor"),
+        "{e}"
+    );
+    let wheels = ModelInfo::of::<ReactionWheels, 10, 9, 4, 3>();
+    assert_eq!(wheels.actuator("m2"), Ok(1));
+    let e = wheels.actuator("m4").unwrap_err();
+    assert!(
+        e.contains("no actuator input `m4` (inputs: m1, m2, m3)"),
+        "{e}"
+    );
+}
+
+/// A constant motor torque (N m) on one actuator input.
+struct ConstantMotor {
+    input: usize,
+    torque: f64,
+}
+
+impl LoadSource for ConstantMotor {
+    fn name(&self) -> &str {
+        "constant_motor"
+    }
+
+    fn add(&self, _ctx: &LoadContext, loads: &mut LoadsMut) {
+        loads.joint[self.input] += self.torque;
+    }
+}
+
+#[test]
+fn a_motor_torque_accelerates_wheel_and_bus_by_the_torque_over_their_inertias() {
+    // The wheels at B* (d = 0), so that every body turns about the system's center of mass.
+    let p = ReactionWheels {
+        omega: omega_rad_s(),
+        d: 0.0,
+        ..wheel_spacecraft()
+    };
+    let info = ModelInfo::of::<ReactionWheels, 10, 9, 4, 3>();
+    let torque = 0.05;
+    let motor = ConstantMotor {
+        input: info.actuator("m3").unwrap(),
+        torque,
+    };
+    let environment = Environment {
+        gravity_gradient: false,
+        sail: None,
+    };
+    let (orbit, system) = about_the_l1_halo(p, environment, vec![Arc::new(motor)]);
+    // Aligned with `a` and at rest in inertial space (omega^{ab} = -Omega a3), wheels at rest
+    // relative to the bus: no gyroscopic term, only the motor acts.
+    let mut q = SVector::<f64, 10>::zeros();
+    q[3] = 1.0;
+    let mut u = SVector::<f64, 9>::zeros();
+    u[2] = -omega_rad_s();
+    let y = system.join::<25>(&orbit.state0, &q, &u).unwrap();
+    let ud = system.rhs(0.0, &y).fixed_rows::<9>(16).into_owned();
+    // The motor torques W3 by +m about b3, and the bus with W1 and W2 (each j_transverse about
+    // b3) by -m.
+    let carrier = p.ib3 + 2.0 * p.j_transverse;
+    let bus = -torque / carrier;
+    let wheel = torque / p.j_axial;
+    eprintln!(
+        "constant motor: bus {:e} (want {bus:e}), wheel {:e} (want {wheel:e}) rad/s^2",
+        ud[2],
+        ud[2] + ud[5]
+    );
+    assert!((ud[2] - bus).abs() < 1e-12 * bus.abs(), "{}", ud[2]);
+    // The wheel's inertial acceleration: the bus's plus its own relative to the bus.
+    assert!((ud[2] + ud[5] - wheel).abs() < 1e-12 * wheel, "{}", ud[5]);
+    for k in [0, 1, 3, 4, 6, 7, 8] {
+        assert!(ud[k].abs() < 1e-12, "u'[{k}] = {:e}", ud[k]);
+    }
 }
 
 #[kane_runtime::kane_model(
@@ -292,40 +377,83 @@ struct TiltedWheel {
     omega: f64,
 }
 
+/// The largest difference between a column of the coupled Jacobian's du'/d(q, u) at (q, u)
+/// and central differences of the whole right-hand side, relative to the column's norm or, for
+/// a column a thousand times smaller than the largest (the wheel rates' gyroscopic terms), to
+/// a thousandth of the largest. Steps 1e-6: truncation 1e-12 against rounding 1e-10.
+fn jacobian_against_differences<
+    M: KaneModel<NQ, NU, NB, NA>,
+    const NQ: usize,
+    const NU: usize,
+    const NB: usize,
+    const NA: usize,
+    const NX: usize,
+>(
+    system: &CoupledSystem<M, NQ, NU, NB, NA>,
+    reference: &kane_runtime::cr3bp::State,
+    q: &SVector<f64, NQ>,
+    u: &SVector<f64, NU>,
+) -> f64 {
+    let t = 1000.0;
+    let (_, _, jac, _) = system.derivatives_with_jacobian(t, reference, q, u);
+    let udot = |q: &SVector<f64, NQ>, u: &SVector<f64, NU>| {
+        let y = system.join::<NX>(reference, q, u).unwrap();
+        system.rhs(t, &y).fixed_rows::<NU>(6 + NQ).into_owned()
+    };
+    let h = 1e-6;
+    let columns: Vec<_> = (0..NQ + NU)
+        .map(|j| {
+            let (mut qp, mut up, mut qm, mut um) = (*q, *u, *q, *u);
+            let an = if j < NQ {
+                qp[j] += h;
+                qm[j] -= h;
+                jac.udot_q.column(j).into_owned()
+            } else {
+                up[j - NQ] += h;
+                um[j - NQ] -= h;
+                jac.udot_u.column(j - NQ).into_owned()
+            };
+            let fd = (udot(&qp, &up) - udot(&qm, &um)) / (2.0 * h);
+            ((fd - an).norm(), an.norm())
+        })
+        .collect();
+    let floor = 1e-3 * columns.iter().map(|c| c.1).fold(0.0, f64::max);
+    columns
+        .iter()
+        .map(|(error, norm)| error / norm.max(floor))
+        .fold(0.0, f64::max)
+}
+
 #[test]
 fn the_coupled_jacobian_includes_the_user_loads() {
-    let info = ModelInfo::of::<RigidBody, 7, 6, 1>();
+    let info = ModelInfo::of::<RigidBody, 7, 6, 1, 0>();
     let law = PdLaw::new(&info, 0.3, 1.1, IDENTITY, Vector3::new(0.01, 0.0, -0.02)).unwrap();
     let (orbit, system) = about_the_halo(Arc::new(PdAttitude::new(&info, law).unwrap()));
     let e = euler_parameters_from_dcm(&kane_runtime::attitude::dcm_from_321([0.3, -0.2, 0.5]));
     let q = SVector::<f64, 7>::from_column_slice(&[e[0], e[1], e[2], e[3], 120.0, -40.0, 7.0]);
     let u = SVector::<f64, 6>::from_column_slice(&[0.02, -0.01, 0.03, 0.1, -0.2, 0.05]);
-    let (_, _, jac, _) = system.derivatives_with_jacobian(1000.0, &orbit.state0, &q, &u);
-    let udot = |q: &SVector<f64, 7>, u: &SVector<f64, 6>| {
-        let y = system.join::<19>(&orbit.state0, q, u).unwrap();
-        system.rhs(1000.0, &y).fixed_rows::<6>(13).into_owned()
-    };
-    // Central differences of the whole right-hand side (steps 1e-6: truncation 1e-12 against
-    // rounding 1e-10 of entries of order 0.1).
-    let h = 1e-6;
-    let mut worst: f64 = 0.0;
-    for j in 0..13 {
-        let (mut qp, mut up, mut qm, mut um) = (q, u, q, u);
-        if j < 7 {
-            qp[j] += h;
-            qm[j] -= h;
-        } else {
-            up[j - 7] += h;
-            um[j - 7] -= h;
-        }
-        let fd = (udot(&qp, &up) - udot(&qm, &um)) / (2.0 * h);
-        let an = if j < 7 {
-            jac.udot_q.column(j).into_owned()
-        } else {
-            jac.udot_u.column(j - 7).into_owned()
-        };
-        worst = worst.max((fd - an).norm() / an.norm().max(1e-3));
-    }
+    let worst = jacobian_against_differences::<_, 7, 6, 1, 0, 19>(&system, &orbit.state0, &q, &u);
     eprintln!("user-load Jacobian against differences: {worst:e}");
+    assert!(worst < 1e-7, "{worst:e}");
+}
+
+#[test]
+fn the_coupled_jacobian_includes_the_motor_inputs() {
+    let model = ReactionWheels {
+        omega: omega_rad_s(),
+        ..wheel_spacecraft()
+    };
+    let info = ModelInfo::of::<ReactionWheels, 10, 9, 4, 3>();
+    let law = PdLaw::new(&info, 0.2, 3.0, IDENTITY, Vector3::new(0.0, 0.01, 0.0)).unwrap();
+    let wheels = Arc::new(WheelPd::new(&info, law).unwrap());
+    let (orbit, system) = about_the_l1_halo(model, Environment::default(), vec![wheels]);
+    let e = euler_parameters_from_dcm(&kane_runtime::attitude::dcm_from_321([0.3, -0.2, 0.5]));
+    let q = SVector::<f64, 10>::from_column_slice(&[
+        e[0], e[1], e[2], e[3], 0.4, -1.0, 2.0, 120.0, -40.0, 7.0,
+    ]);
+    let u =
+        SVector::<f64, 9>::from_column_slice(&[0.02, -0.01, 0.03, 0.5, -0.3, 0.1, 0.1, -0.2, 0.05]);
+    let worst = jacobian_against_differences::<_, 10, 9, 4, 3, 25>(&system, &orbit.state0, &q, &u);
+    eprintln!("motor-input Jacobian against differences: {worst:e}");
     assert!(worst < 1e-7, "{worst:e}");
 }
