@@ -33,6 +33,7 @@ pub mod derivative;
 pub mod error;
 pub mod figures;
 pub mod interrupt;
+pub mod joints;
 pub mod orbit_report;
 pub mod output;
 pub mod plot;

@@ -7,7 +7,7 @@
 
 use std::sync::Arc;
 
-use kane_models::{LockedTwoBody, ReactionWheels, RigidBody, TwoBody};
+use kane_models::{GimballedPayload, LockedTwoBody, ReactionWheels, RigidBody, TwoBody};
 use kane_runtime::loads::user::{LoadSource, ModelInfo};
 use kane_runtime::{KaneModel, ModelSizes, SizeVisitor};
 
@@ -136,7 +136,8 @@ pub struct Registry {
 
 impl Registry {
     /// The paper's models (`rigid_body`, `two_body`, `locked_two_body`), the
-    /// `reaction_wheels` spacecraft, and the load sources `pd_attitude` and `wheel_pd`.
+    /// `reaction_wheels` and `gimballed_payload` spacecraft, and the load sources
+    /// `pd_attitude` and `wheel_pd`.
     pub fn builtin() -> Registry {
         Registry {
             models: vec![
@@ -144,6 +145,7 @@ impl Registry {
                 model::<TwoBody>("two_body"),
                 model::<LockedTwoBody>("locked_two_body"),
                 model::<ReactionWheels>("reaction_wheels"),
+                model::<GimballedPayload>("gimballed_payload"),
             ],
             loads: vec![
                 load("pd_attitude", crate::user_loads::pd_attitude),

@@ -134,9 +134,12 @@ pub struct InitialSpec {
     pub angular_velocity: AngularVelocitySpec,
     /// Joint coordinates and speeds by name with their unit: `<angle>_deg` and
     /// `<speed>_rad_s` for revolute joints, `<displacement>_m` and `<speed>_m_s` for prismatic
-    /// ones (`{"beta_deg": 0, "u4_rad_s": 10}`); every other joint slot starts at zero.
+    /// ones (`{"beta_deg": 0, "u4_rad_s": 10}`), `<child>_euler_parameters` [4],
+    /// `<child>_euler_321_deg` or `<child>_euler_323_deg` [3] and `<child>_rad_s` [3] for
+    /// spherical ones (`crate::joints`); every other joint slot starts at zero, a spherical
+    /// joint aligned.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
-    pub joints: BTreeMap<String, f64>,
+    pub joints: BTreeMap<String, JointValue>,
     /// delta = r^{G*/O} in a components (km); default zero.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub delta_km: Option<Vec<f64>>,
@@ -147,6 +150,23 @@ pub struct InitialSpec {
     /// `relative_velocity_m_s`; zero is the paper's literal initial state (B* moving with O).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub linear_speeds_m_s: Option<Vec<f64>>,
+}
+
+/// The value of an `initial.joints` key: a number (a revolute or prismatic joint's coordinate
+/// or speed) or a list (a spherical joint's orientation or rates).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(untagged)]
+pub enum JointValue {
+    /// One coordinate or speed.
+    Number(f64),
+    /// Euler parameters, angles or rates.
+    Numbers(Vec<f64>),
+}
+
+impl From<f64> for JointValue {
+    fn from(x: f64) -> Self {
+        JointValue::Number(x)
+    }
 }
 
 /// Exactly one of the three, or none for "aligned with a".

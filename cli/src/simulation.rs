@@ -20,13 +20,14 @@ use kane_runtime::cr3bp::{
 };
 use kane_runtime::loads::user::{LoadContext, LoadSource, ModelInfo};
 use kane_runtime::loads::{Environment, SailEnvironment};
-use kane_runtime::nalgebra::{SVector, Vector3};
-use kane_runtime::{FloatingRoot, JointType, KaneModel};
+use kane_runtime::nalgebra::Vector3;
+use kane_runtime::{FloatingRoot, KaneModel};
 use serde::Serialize;
 
 use crate::error::Error;
+use crate::joints::{joint_columns, joint_state};
 use crate::registry::{Progress, RegisteredLoad};
-use crate::scenario::{ReferenceMode, ReferenceSpec, Scenario};
+use crate::scenario::{OrientationSpec, ReferenceMode, ReferenceSpec, Scenario};
 use crate::validate::{
     check_state, configure, finite, nonnegative, positive, unit_euler_parameters, vector,
 };
@@ -400,22 +401,41 @@ pub struct Report {
 
 /// The root's orientation from `initial.orientation` (default aligned).
 fn orientation(s: &Scenario) -> Result<[f64; 4], Error> {
-    let o = &s.initial.orientation;
+    euler_parameters_of(
+        "initial.orientation",
+        "initial.orientation.",
+        &s.initial.orientation,
+    )
+}
+
+/// Euler parameters from an orientation given one of three ways (none: aligned); `group` names
+/// the keys together, `prefix` is what precedes each key's own name in messages.
+pub fn euler_parameters_of(
+    group: &str,
+    prefix: &str,
+    o: &OrientationSpec,
+) -> Result<[f64; 4], Error> {
+    let key = |way: &str| format!("{prefix}{way}");
     match (&o.euler_parameters, &o.euler_321_deg, &o.euler_323_deg) {
         (None, None, None) => Ok([0.0, 0.0, 0.0, 1.0]),
-        (Some(e), None, None) => unit_euler_parameters(
-            "initial.orientation.euler_parameters",
-            vector::<4>("initial.orientation.euler_parameters", e)?,
-        ),
+        (Some(e), None, None) => {
+            let k = key("euler_parameters");
+            unit_euler_parameters(&k, vector::<4>(&k, e)?)
+        }
         (None, Some(a), None) => Ok(euler_parameters_from_dcm(&dcm_from_321(
-            vector::<3>("initial.orientation.euler_321_deg", a)?.map(f64::to_radians),
+            vector::<3>(&key("euler_321_deg"), a)?.map(f64::to_radians),
         ))),
         (None, None, Some(a)) => Ok(euler_parameters_from_dcm(&dcm_from_323(
-            vector::<3>("initial.orientation.euler_323_deg", a)?.map(f64::to_radians),
+            vector::<3>(&key("euler_323_deg"), a)?.map(f64::to_radians),
         ))),
         _ => Err(Error::key(
-            "initial.orientation",
-            "give only one of euler_parameters, euler_321_deg, euler_323_deg",
+            group,
+            format!(
+                "give only one of {}, {}, {}",
+                key("euler_parameters"),
+                key("euler_321_deg"),
+                key("euler_323_deg")
+            ),
         )),
     }
 }
@@ -495,87 +515,6 @@ fn initial_conditions(s: &Scenario) -> Result<InitialConditions, Error> {
         delta,
         translation,
     })
-}
-
-/// The scenario key of a joint's coordinate (`beta_deg`, `x_m`) and speed (`u4_rad_s`,
-/// `u4_m_s`), with the factor from that unit to SI.
-fn joint_keys<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize>(
-) -> Vec<(String, usize, String, usize, f64)>
-where
-    M: KaneModel<NQ, NU, NB, NA>,
-{
-    M::JOINTS
-        .iter()
-        .filter_map(|j| {
-            let (q, u) = (j.coordinate?, j.speed?);
-            let (qs, us, to_si) = match j.kind {
-                JointType::Revolute { .. } => ("deg", "rad_s", 1f64.to_radians()),
-                _ => ("m", "m_s", 1.0),
-            };
-            Some((
-                format!("{}_{qs}", M::Q_NAMES[q]),
-                q,
-                format!("{}_{us}", M::U_NAMES[u]),
-                u,
-                to_si,
-            ))
-        })
-        .collect()
-}
-
-/// Joint coordinates and speeds from `initial.joints`; every key must name one.
-fn joint_state<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize>(
-    s: &Scenario,
-) -> Result<(SVector<f64, NQ>, SVector<f64, NU>), Error>
-where
-    M: KaneModel<NQ, NU, NB, NA>,
-{
-    if let Some(j) = M::JOINTS.iter().find(|j| j.kind == JointType::Spherical) {
-        return Err(Error::key(
-            "model.kind",
-            format!(
-                "model `{}` has a spherical joint (`{}` -> `{}`): scenario files cannot set its \
-                 Euler parameters yet; fly it from Rust (`kane_runtime::coupled`)",
-                s.model.kind,
-                M::BODY_NAMES[j.parent],
-                M::BODY_NAMES[j.child]
-            ),
-        ));
-    }
-    let keys = joint_keys::<M, NQ, NU, NB, NA>();
-    let (mut q, mut u) = (SVector::zeros(), SVector::zeros());
-    for (key, &value) in &s.initial.joints {
-        let path = format!("initial.joints.{key}");
-        let value = finite(&path, value)?;
-        match keys.iter().find(|k| &k.0 == key || &k.2 == key) {
-            Some((qk, qi, _, ui, to_si)) => {
-                if qk == key {
-                    q[*qi] = value * to_si;
-                } else {
-                    u[*ui] = value;
-                }
-            }
-            None => {
-                let known: Vec<String> = keys
-                    .iter()
-                    .flat_map(|k| [k.0.clone(), k.2.clone()])
-                    .collect();
-                return Err(Error::key(
-                    &path,
-                    format!(
-                        "model `{}` has no such joint coordinate or speed (expected: {})",
-                        s.model.kind,
-                        if known.is_empty() {
-                            "none, it has no joints".to_string()
-                        } else {
-                            known.join(", ")
-                        }
-                    ),
-                ));
-            }
-        }
-    }
-    Ok((q, u))
 }
 
 fn environment(s: &Scenario) -> Result<Environment, Error> {
@@ -873,18 +812,7 @@ fn tabulate<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usiz
 where
     M: KaneModel<NQ, NU, NB, NA>,
 {
-    let joints: Vec<(usize, String, f64)> = M::JOINTS
-        .iter()
-        .filter_map(|j| {
-            let q = j.coordinate?;
-            Some(match j.kind {
-                JointType::Revolute { .. } => {
-                    (q, format!("{}_deg", M::Q_NAMES[q]), 1f64.to_degrees())
-                }
-                _ => (q, format!("{}_m", M::Q_NAMES[q]), 1.0),
-            })
-        })
-        .collect();
+    let joints = joint_columns::<M, NQ, NU, NB, NA>();
     let mut samples: Vec<&Sample<NQ, NU>> = result.samples.iter().collect();
     if samples
         .last()

@@ -14,4 +14,5 @@ mod plots;
 mod properties;
 mod reliability;
 mod scenarios;
+mod spherical;
 mod user_loads;

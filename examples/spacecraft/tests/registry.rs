@@ -6,7 +6,7 @@
 use std::path::Path;
 use std::process::Command;
 
-use kane_cli::scenario::Scenario;
+use kane_cli::scenario::{JointValue, Scenario};
 use kane_cli::{model, Registry};
 use kane_example_spacecraft::Spacecraft;
 
@@ -72,7 +72,7 @@ fn the_damped_hinges_settle_and_the_boom_stays_deployed() {
 #[test]
 fn unknown_joint_names_are_errors_naming_the_expected_keys() {
     let mut s = scenario();
-    s.initial.joints.insert("theta_deg".into(), 1.0);
+    s.initial.joints.insert("theta_deg".into(), 1.0.into());
     let err = registry().run(&s, &mut |_, _| {}).unwrap_err().to_string();
     assert!(
         err.contains("initial.joints.theta_deg") && err.contains("theta_p_deg"),
@@ -93,15 +93,19 @@ struct Gimballed {
 }
 
 #[test]
-fn a_scenario_for_a_model_with_a_spherical_joint_is_refused_clearly() {
+fn a_spherical_joint_of_ones_own_model_has_scenario_keys() {
     let registry = Registry::with(&[model::<Gimballed>("gimballed")]).unwrap();
     let mut s = scenario();
     s.model.kind = "gimballed".into();
     s.model.params.clear();
     s.initial.joints.clear();
+    s.initial.joints.insert(
+        "Payload_euler_parameters".into(),
+        JointValue::Numbers(vec![0.0, 0.0, 0.6, 0.9]),
+    );
     let err = registry.run(&s, &mut |_, _| {}).unwrap_err().to_string();
     assert!(
-        err.contains("spherical joint (`Bus` -> `Payload`)"),
+        err.contains("initial.joints.Payload_euler_parameters") && err.contains("not unit"),
         "{err}"
     );
 }
