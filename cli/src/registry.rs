@@ -54,8 +54,7 @@ pub struct RegisteredLoad {
 /// use std::sync::Arc;
 /// use kane_cli::{load, model};
 /// use kane_models::RigidBody as MySat;
-/// use kane_runtime::loads::user::{LoadContext, LoadSource, ModelInfo};
-/// use kane_runtime::nalgebra::Vector3;
+/// use kane_runtime::loads::user::{LoadContext, LoadSource, LoadsMut, ModelInfo};
 ///
 /// /// A constant thrust along the root's b1 axis (N), from `"thrust_n"`.
 /// struct Thruster {
@@ -67,8 +66,8 @@ pub struct RegisteredLoad {
 ///     fn name(&self) -> &str {
 ///         "thruster"
 ///     }
-///     fn add(&self, _ctx: &LoadContext, force: &mut [Vector3<f64>], _torque: &mut [Vector3<f64>]) {
-///         force[self.body].x += self.thrust_n;
+///     fn add(&self, _ctx: &LoadContext, loads: &mut LoadsMut) {
+///         loads.force[self.body].x += self.thrust_n;
 ///     }
 /// }
 ///

@@ -47,7 +47,7 @@ pub fn primaries() -> [(Vector3<f64>, f64); 2] {
 ///
 /// Forces are `F_i - m_i a^O` (gravity difference in Encke form, plus the sail force less the
 /// reference's own sail acceleration), torques are gravity-gradient torques; both in body-frame
-/// components, as [`crate::KaneModel`] expects.
+/// components, as [`crate::KaneModel`] expects. The model's `NA` joint actuator inputs are zero.
 pub fn body_loads<const NB: usize, const NA: usize>(
     t: f64,
     reference: &[f64; 6],
