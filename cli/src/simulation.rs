@@ -847,7 +847,7 @@ where
                 delta_norm_km: d.norm(),
                 reference_km: std::array::from_fn(|i| smp.reference[i] * L_STAR_KM),
                 u: smp.u.iter().copied().collect(),
-                euler_norm_error: euler_norm_error(root, &smp.q),
+                euler_norm_error: euler_norm_error(root, M::JOINTS, &smp.q),
                 reference_jacobi_drift: jacobi.map_or(f64::NAN, |(a, b)| b - a),
                 coupled_jacobi_relative_drift: coupled.map_or(f64::NAN, |(a, b)| (b - a) / a.abs()),
                 loads: load_outputs(system, smp).into_iter().map(|o| o.1).collect(),

@@ -53,8 +53,14 @@ fn a_gimballed_payload_flies_from_its_scenario_file() {
     let drift = summary["max_coupled_jacobi_relative_drift"]
         .as_f64()
         .unwrap();
-    eprintln!("gimballed payload: |e_P| - 1 <= {norm_error:e}, Jacobi drift {drift:e}");
+    // The monitor takes the payload's Euler parameters with the bus's.
+    let monitor = summary["max_euler_norm_error"].as_f64().unwrap();
+    eprintln!(
+        "gimballed payload: |e_P| - 1 <= {norm_error:e} (table), {monitor:e} (monitor); Jacobi \
+         drift {drift:e}"
+    );
     assert!(drift < 1e-10, "{drift:e}");
+    assert!(monitor > 0.0 && monitor < 1e-10, "{monitor:e}");
 }
 
 #[test]

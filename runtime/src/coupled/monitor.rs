@@ -1,6 +1,7 @@
 //! Monitors of a coupled run: quantities that expose integration error.
 //!
-//! - the Euler parameters' norm error | |eps| - 1 | (the constraint is not enforced);
+//! - the Euler parameters' norm error | |eps| - 1 | (the constraint is not enforced), the
+//!   largest of the root's and the spherical joints';
 //! - the reference's Jacobi constant (natural references only);
 //! - the coupled system's Jacobi integral
 //!   `J = T - Omega a3 . H + V`, with T the kinetic energy and H the angular momentum about the
@@ -21,12 +22,25 @@ use super::system::CoupledSystem;
 use crate::constants::{t_star_s, L_STAR_M};
 use crate::cr3bp::{Forcing, State};
 use crate::loads::primaries;
-use crate::model::{FloatingRoot, KaneModel};
+use crate::model::{FloatingRoot, JointInfo, JointType, KaneModel};
 
-/// | |eps| - 1 | of the root's Euler parameters.
-pub fn euler_norm_error<const NQ: usize>(root: &FloatingRoot, q: &SVector<f64, NQ>) -> f64 {
-    let n2: f64 = root.orientation.iter().map(|&i| q[i] * q[i]).sum();
-    (n2.sqrt() - 1.0).abs()
+/// The largest | |eps| - 1 | of the Euler parameters in `q`: the root's and those of every
+/// spherical joint in `joints`.
+pub fn euler_norm_error<const NQ: usize>(
+    root: &FloatingRoot,
+    joints: &[JointInfo],
+    q: &SVector<f64, NQ>,
+) -> f64 {
+    let error = |slots: [usize; 4]| {
+        let n2: f64 = slots.iter().map(|&i| q[i] * q[i]).sum();
+        (n2.sqrt() - 1.0).abs()
+    };
+    joints
+        .iter()
+        .filter(|j| j.kind == JointType::Spherical)
+        .filter_map(|j| j.coordinate)
+        .map(|c| error([c, c + 1, c + 2, c + 3]))
+        .fold(error(root.orientation), f64::max)
 }
 
 impl<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize>
