@@ -11,7 +11,7 @@ use kane_runtime::cr3bp::Sail;
 use kane_runtime::loads::jacobian::{body_loads_with_jacobian, chain};
 use kane_runtime::loads::{body_loads, Environment, SailEnvironment};
 use kane_runtime::nalgebra::SVector;
-use kane_runtime::KaneModel;
+use kane_runtime::{KaneModel, Loads};
 use serde::{Deserialize, Serialize};
 
 use crate::error::Error;
@@ -46,6 +46,10 @@ pub struct Request {
     /// Which loads act besides point-mass gravity; default gravity gradient on, no sail.
     #[serde(default)]
     pub environment: Option<EnvironmentSpec>,
+    /// The joint actuator inputs in the model's `ACTUATORS` order (N m for revolute joints,
+    /// N for prismatic ones); default all zero.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub actuators: Option<Vec<f64>>,
 }
 
 /// The loads of a request besides point-mass gravity of Earth and Moon (which always acts).
@@ -159,16 +163,27 @@ where
         unit_euler_parameters("q", root.orientation.map(|i| q[i]))?;
     }
     let env = environment(&request.environment)?;
+    let inputs = match &request.actuators {
+        Some(v) => vector::<NA>("actuators", v)?,
+        None => [0.0; NA],
+    };
     check_state(&model, [reference[0], reference[1], reference[2]], &q, &u)?;
     let mass = model.mass_properties();
     let kinematics = model.kinematics(&q, &u);
-    let loads = body_loads(t, &reference, &kinematics, &mass, &env);
+    let loads = Loads {
+        joint: inputs,
+        ..body_loads(t, &reference, &kinematics, &mass, &env)
+    };
     let (qdot, udot) = model.derivatives(&q, &u, |_| loads);
     let a = model.mass_matrix(&q);
     let w = model.forcing(&q, &u, &loads);
     let jacobian = request.jacobian.then(|| {
         let (_, _, j) = model.derivatives_with_jacobian(&q, &u, |k, kj| {
             let (loads, body) = body_loads_with_jacobian(t, &reference, k, &mass, &env);
+            let loads = Loads {
+                joint: inputs,
+                ..loads
+            };
             (loads, Some(chain(&body, kj)))
         });
         let row = |r: usize| -> Vec<f64> {

@@ -184,3 +184,45 @@ fn answers_the_jacobian_when_asked() {
     assert_eq!(code, 0);
     assert!(!out.contains("jacobian"));
 }
+
+/// The reaction-wheel spacecraft with its wheels at B* (d = 0), aligned with `a` and at rest
+/// in inertial space (omega^{ab} = -Omega a3), the wheels at rest relative to the bus.
+fn wheels_request(actuators: &str) -> String {
+    format!(
+        r#"{{"model": "reaction_wheels",
+  "params": {{"m_b": 200, "ib1": 40, "ib2": 55, "ib3": 70, "m_w": 3, "j_axial": 0.05,
+             "j_transverse": 0.03, "d": 0}},
+  "t": 0, "reference": [0.8234, 0, 0.02, 0, 0.13, 0],
+  "q": [0, 0, 0, 1, 0, 0, 0, 0, 0, 0],
+  "u": [0, 0, -2.6616995272150692e-6, 0, 0, 0, 0, 0, 0],
+  "environment": {{"gravity_gradient": false}}{actuators}}}"#
+    )
+}
+
+#[test]
+fn a_request_sets_the_actuator_inputs() {
+    let udot = |actuators: &str| -> Vec<f64> {
+        let (code, out, err) = run(&wheels_request(actuators));
+        assert_eq!(code, 0, "{err}");
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        let udot = v["udot"].as_array().unwrap();
+        udot.iter().map(|x| x.as_f64().unwrap()).collect()
+    };
+    let (idle, driven) = (udot(""), udot(r#", "actuators": [0, 0, 0.05]"#));
+    // u' is linear in the inputs: 0.05 N m on W3 turns the bus (with W1 and W2, each
+    // j_transverse about b3) by -m / (ib3 + 2 j_transverse) and W3 by m / j_axial inertially,
+    // w3' being W3's rate relative to the bus.
+    let (bus, wheel) = (-0.05 / 70.06, 0.05 / 0.05);
+    let (du3, dw3) = (driven[2] - idle[2], driven[5] - idle[5]);
+    assert!((du3 - bus).abs() < 1e-15, "{du3:e}");
+    assert!((du3 + dw3 - wheel).abs() < 1e-12, "{dw3:e}");
+    for k in [0, 1, 3, 4, 6, 7, 8] {
+        assert!((driven[k] - idle[k]).abs() < 1e-15, "u'[{k}]");
+    }
+    let (code, _, err) = run(&wheels_request(r#", "actuators": [0.05]"#));
+    assert_eq!(code, 1);
+    assert!(
+        err.contains("key `actuators`: must have 3 numbers, found 1"),
+        "{err}"
+    );
+}
