@@ -12,14 +12,21 @@
 
 use nalgebra::Vector3;
 
-/// The reference point as seen from one primary, with what every body's offset from it reuses.
+/// The reference point as seen from one primary, with what every body's offset from it reuses
+/// (the powers of |d| are formed once per primary, not once per body).
 #[derive(Clone, Copy, Debug)]
 pub struct FromPrimary {
     gm: f64,
+    /// d = r^O - r_P (m).
     d: Vector3<f64>,
-    d2: f64,
-    /// |d|^3
-    d3: f64,
+    /// 2 d (m).
+    two_d: Vector3<f64>,
+    /// 1 / |d|^2 (1/m^2).
+    inv_d2: f64,
+    /// GM / |d|^3 (1/s^2).
+    gm_inv_d3: f64,
+    /// 3 GM / |d|^5 (1/s^2/m^2).
+    three_gm_inv_d5: f64,
 }
 
 /// One body's offset `rho` from the reference point, seen from one primary.
@@ -34,31 +41,52 @@ pub struct Offset {
 }
 
 impl FromPrimary {
-    /// `gm` in m^3/s^2; `d` the reference point relative to the primary (m).
+    /// `gm` in m^3/s^2; `d` the reference point relative to the primary (m). One square root
+    /// and one division.
+    #[inline]
     pub fn new(gm: f64, d: Vector3<f64>) -> FromPrimary {
         let d2 = d.norm_squared();
+        let d1 = d2.sqrt();
+        let inv_d3 = 1.0 / (d2 * d1);
+        let inv_d2 = inv_d3 * d1;
         FromPrimary {
             gm,
             d,
-            d2,
-            d3: d2 * d2.sqrt(),
+            two_d: 2.0 * d,
+            inv_d2,
+            gm_inv_d3: gm * inv_d3,
+            three_gm_inv_d5: 3.0 * gm * inv_d3 * inv_d2,
         }
     }
 
-    /// The Encke difference and the gravity-gradient factor at offset `rho` (m). |r| comes
-    /// from |d| and q (|r|^2 = |d|^2 (1 + q)), so one square root serves both.
+    /// GM of the primary (m^3/s^2).
+    pub fn gm(&self) -> f64 {
+        self.gm
+    }
+
+    /// d = r^O - r_P, the reference point relative to the primary (m).
+    pub fn d(&self) -> &Vector3<f64> {
+        &self.d
+    }
+
+    /// The Encke difference and the gravity-gradient factor at offset `rho` (m). With
+    /// s = 1 + q = |r|^2 / |d|^2, one square root gives s^(3/2) = |r|^3 / |d|^3 and one
+    /// division P = 1 / ((1 + s^(3/2)) s^(3/2) s) every quotient: 1 / (1 + s^(3/2)) = P s^(3/2) s,
+    /// |d|^3 / |r|^3 = P (1 + s^(3/2)) s and |d|^5 / |r|^5 = P (1 + s^(3/2)).
     #[inline]
     pub fn at(&self, rho: Vector3<f64>) -> Offset {
-        let q = rho.dot(&(2.0 * self.d + rho)) / self.d2;
+        let q = rho.dot(&(self.two_d + rho)) * self.inv_d2;
         let s = 1.0 + q;
-        let s_half = s.sqrt();
-        let s_three_halves = s * s_half;
-        let f = q * (3.0 + 3.0 * q + q * q) / (1.0 + s_three_halves);
-        let inv_r3 = 1.0 / (self.d3 * s_three_halves);
+        let s_three_halves = s * s.sqrt();
+        let s_five_halves = s_three_halves * s;
+        let one_plus = 1.0 + s_three_halves;
+        let p = 1.0 / (one_plus * s_five_halves);
+        let p_one_plus = p * one_plus;
+        let f = q * (3.0 + 3.0 * q + q * q) * (p * s_five_halves);
         Offset {
             r: self.d + rho,
-            gravity_difference: (self.gm * inv_r3) * (f * self.d - rho),
-            gradient_factor: 3.0 * self.gm * inv_r3 / (self.d2 * s),
+            gravity_difference: (self.gm_inv_d3 * (p_one_plus * s)) * (f * self.d - rho),
+            gradient_factor: self.three_gm_inv_d5 * p_one_plus,
         }
     }
 }

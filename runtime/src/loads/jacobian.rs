@@ -20,11 +20,10 @@
 
 use nalgebra::{Matrix3, SMatrix, Vector3};
 
-use crate::constants::{accel_unit_m_s2, t_star_s, L_STAR_M};
-use crate::cr3bp::sunlight_direction;
+use crate::constants::L_STAR_M;
 use crate::model::{BodyKinematics, KinematicsJacobian, Loads, LoadsJacobian, MassProperties};
 
-use super::{primaries, Environment};
+use super::{Environment, LoadInstant};
 
 /// Derivatives of one body's loads (force F_i - m_i a^O and torque M_i, both body-frame
 /// components, as in [`Loads`]) with respect to that body's [`BodyKinematics`] and the
@@ -123,8 +122,7 @@ pub fn body_loads_with_jacobian<const NB: usize>(
     environment: &Environment,
 ) -> (Loads<NB>, [BodyLoadJacobian; NB]) {
     let mut loads = Loads::zero();
-    let r_o = Vector3::new(reference[0], reference[1], reference[2]) * L_STAR_M;
-    let tau = t / t_star_s();
+    let instant = LoadInstant::new(t, reference, environment);
     let mut out = [BodyLoadJacobian::zero(); NB];
     for i in 0..NB {
         let (k, mp, jac) = (&kinematics[i], &mass[i], &mut out[i]);
@@ -139,11 +137,11 @@ pub fn body_loads_with_jacobian<const NB: usize>(
         let mut t_rb_rho = Matrix3::zeros(); // dM/d rho through r_b = C^T r
         let mut t_dcm = SMatrix::<f64, 3, 9>::zeros();
         let mut torque_b = Vector3::zeros();
-        for (r_p, gm) in primaries() {
-            let d = r_o - r_p;
-            let offset = super::gravity::FromPrimary::new(gm, d).at(rho);
+        for primary in &instant.primaries {
+            let (gm, d) = (primary.gm(), primary.d());
+            let offset = primary.at(rho);
             force_a += mp.mass * offset.gravity_difference;
-            let (g_r, g_diff) = encke_gradients(gm, &d, &rho);
+            let (g_r, g_diff) = encke_gradients(gm, d, &rho);
             f_rho += mp.mass * g_r;
             f_ro += mp.mass * g_diff;
             if environment.gravity_gradient {
@@ -167,16 +165,11 @@ pub fn body_loads_with_jacobian<const NB: usize>(
                 }
             }
         }
-        if let Some(sail) = environment.sail {
+        if let Some(sail) = &instant.sail {
             let n = c.column(0).into_owned();
-            let l = sunlight_direction(tau);
+            let (l, scale) = (sail.sunlight(), sail.scale());
             let cos = l.dot(&n);
-            let scale = sail.ac * accel_unit_m_s2();
-            force_a += mp.mass
-                * (super::sail::acceleration_m_s2(sail.ac, tau, &n)
-                    - sail.reference.map_or(Vector3::zeros(), |r| {
-                        super::sail::reference_acceleration_m_s2(&r, tau)
-                    }));
+            force_a += mp.mass * sail.relative_acceleration(&n);
             f_n += mp.mass
                 * scale
                 * (2.0 * cos.abs() * n * l.transpose() + cos * cos.abs() * Matrix3::identity());

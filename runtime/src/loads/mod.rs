@@ -42,6 +42,31 @@ pub fn primaries() -> [(Vector3<f64>, f64); 2] {
     ]
 }
 
+/// What the loads of every body share at one instant: the reference point seen from Earth and
+/// Moon and the sail's sunlight terms, each formed once per evaluation rather than per body.
+#[derive(Clone, Copy, Debug)]
+pub struct LoadInstant {
+    /// The reference point O seen from the Earth and from the Moon (SI).
+    pub primaries: [gravity::FromPrimary; 2],
+    /// The sail at this instant; `None` without a sail.
+    pub sail: Option<sail::SailAt>,
+}
+
+impl LoadInstant {
+    /// At time `t` (s) with the reference point at `reference` (nondimensional CR3BP state;
+    /// only the position is used).
+    #[inline]
+    pub fn new(t: f64, reference: &[f64; 6], environment: &Environment) -> LoadInstant {
+        let r_o = Vector3::new(reference[0], reference[1], reference[2]) * L_STAR_M;
+        LoadInstant {
+            primaries: primaries().map(|(r_p, gm)| gravity::FromPrimary::new(gm, r_o - r_p)),
+            sail: environment
+                .sail
+                .map(|s| sail::SailAt::new(&s, t / t_star_s())),
+        }
+    }
+}
+
 /// The loads on every body at time `t` (s) with the reference point at `reference`
 /// (nondimensional CR3BP state; only the position is used).
 ///
@@ -55,33 +80,24 @@ pub fn body_loads<const NB: usize>(
     mass: &[MassProperties; NB],
     environment: &Environment,
 ) -> Loads<NB> {
-    let r_o = Vector3::new(reference[0], reference[1], reference[2]) * L_STAR_M;
-    let tau = t / t_star_s();
-    let reference_sail = environment
-        .sail
-        .and_then(|s| s.reference)
-        .map_or(Vector3::zeros(), |r| {
-            sail::reference_acceleration_m_s2(&r, tau)
-        });
-    let from_primaries = primaries().map(|(r_p, gm)| gravity::FromPrimary::new(gm, r_o - r_p));
+    let instant = LoadInstant::new(t, reference, environment);
     let mut loads = Loads::zero();
     for i in 0..NB {
         let (k, mp) = (&kinematics[i], &mass[i]);
         let c_ia = k.dcm.transpose();
         let mut force_a = Vector3::zeros();
         let mut torque_b = Vector3::zeros();
-        for p in &from_primaries {
-            let offset = p.at(k.position);
-            force_a += mp.mass * offset.gravity_difference;
+        for primary in &instant.primaries {
+            let o = primary.at(k.position);
+            force_a += mp.mass * o.gravity_difference;
             if environment.gravity_gradient {
-                let r_b = c_ia * offset.r;
+                let r_b = c_ia * o.r;
                 torque_b +=
-                    gravity_gradient::torque_with_factor(offset.gradient_factor, &r_b, &mp.inertia);
+                    gravity_gradient::torque_with_factor(o.gradient_factor, &r_b, &mp.inertia);
             }
         }
-        if let Some(sail) = environment.sail {
-            let normal = k.dcm.column(0).into_owned();
-            force_a += mp.mass * (sail::acceleration_m_s2(sail.ac, tau, &normal) - reference_sail);
+        if let Some(sail) = &instant.sail {
+            force_a += mp.mass * sail.relative_acceleration(&k.dcm.column(0).into_owned());
         }
         loads.force[i] = c_ia * force_a;
         loads.torque[i] = torque_b;

@@ -23,13 +23,61 @@ pub struct SailEnvironment {
 /// time `tau`: the two-sided ideal sail.
 #[inline]
 pub fn acceleration_m_s2(ac: f64, tau: f64, n: &Vector3<f64>) -> Vector3<f64> {
-    let c = sunlight_direction(tau).dot(n);
-    ac * accel_unit_m_s2() * c * c.abs() * n
+    two_sided(ac * accel_unit_m_s2(), &sunlight_direction(tau), n)
+}
+
+/// `scale` (l . n) |l . n| n for the sunlight direction `l` and the unit normal `n`.
+#[inline]
+fn two_sided(scale: f64, l: &Vector3<f64>, n: &Vector3<f64>) -> Vector3<f64> {
+    let c = l.dot(n);
+    scale * c * c.abs() * n
 }
 
 /// The reference sail's acceleration (m/s^2, a frame) at nondimensional time `tau`.
 pub fn reference_acceleration_m_s2(sail: &Sail, tau: f64) -> Vector3<f64> {
     sail.unit_acceleration(tau) * (sail.ac * accel_unit_m_s2())
+}
+
+/// The sail at one instant, formed once for every body: the sunlight direction and the
+/// reference's own sail acceleration.
+#[derive(Clone, Copy, Debug)]
+pub struct SailAt {
+    /// a_c L*/t*^2 (m/s^2).
+    scale: f64,
+    /// l1, a frame.
+    sunlight: Vector3<f64>,
+    /// The reference sail's acceleration (m/s^2, a frame; zero about a natural reference).
+    reference: Vector3<f64>,
+}
+
+impl SailAt {
+    /// `sail` at nondimensional time `tau`.
+    pub fn new(sail: &SailEnvironment, tau: f64) -> SailAt {
+        SailAt {
+            scale: sail.ac * accel_unit_m_s2(),
+            sunlight: sunlight_direction(tau),
+            reference: sail
+                .reference
+                .map_or(Vector3::zeros(), |r| reference_acceleration_m_s2(&r, tau)),
+        }
+    }
+
+    /// l1, a frame.
+    pub fn sunlight(&self) -> &Vector3<f64> {
+        &self.sunlight
+    }
+
+    /// a_c L*/t*^2 (m/s^2).
+    pub fn scale(&self) -> f64 {
+        self.scale
+    }
+
+    /// The sail's acceleration on a body of unit normal `n` (a frame) less the reference's own
+    /// (m/s^2, a frame): [`acceleration_m_s2`] - [`reference_acceleration_m_s2`].
+    #[inline]
+    pub fn relative_acceleration(&self, n: &Vector3<f64>) -> Vector3<f64> {
+        two_sided(self.scale, &self.sunlight, n) - self.reference
+    }
 }
 
 #[cfg(test)]
