@@ -12,7 +12,7 @@ use super::system::{CoupledError, CoupledSystem, ReferenceSource};
 use crate::constants::{t_star_s, EARTH_RADIUS_KM, L_STAR_M, MOON_RADIUS_KM};
 use crate::cr3bp::State;
 use crate::integrate::{
-    Crossing, DenseOutput, Direction, Dop853, IntegrateError, Options, Plain, Stats, Stepper,
+    Crossing, DenseOutput, Direction, Dop853, InPlace, IntegrateError, Options, Stats, Stepper,
     Tolerances,
 };
 use crate::loads::primaries;
@@ -360,7 +360,11 @@ where
                 }
             );
         }
-        let rhs = Plain::new(|tt: f64, yy: &SVector<f64, NX>| system.rhs(tt, yy));
+        let rhs = InPlace::new(
+            |tt: f64, yy: &SVector<f64, NX>, out: &mut SVector<f64, NX>| {
+                system.rhs_into(tt, yy, out)
+            },
+        );
         let mut stepper = Stepper::new(Dop853::default(), rhs, t, y, opts.t_end, &options)
             .map_err(integrate_error(t))?;
         // |delta| crossing a level, located on the dense output: the stop bound and the

@@ -297,6 +297,17 @@ impl<M: KaneModel<NQ, NU, NB>, const NQ: usize, const NU: usize, const NB: usize
     /// [`Self::reference_slots`].
     pub fn rhs<const NX: usize>(&self, t: f64, y: &SVector<f64, NX>) -> SVector<f64, NX> {
         let mut out = SVector::<f64, NX>::zeros();
+        self.rhs_into(t, y, &mut out);
+        out
+    }
+
+    /// [`Self::rhs`] written into `out` (an integrator's stage buffer).
+    pub fn rhs_into<const NX: usize>(
+        &self,
+        t: f64,
+        y: &SVector<f64, NX>,
+        out: &mut SVector<f64, NX>,
+    ) {
         let r = NX - NQ - NU;
         let reference = match &self.reference {
             ReferenceSource::Integrated(dynamics) => {
@@ -311,7 +322,10 @@ impl<M: KaneModel<NQ, NU, NB>, const NQ: usize, const NU: usize, const NB: usize
                 Ok(s) => s,
                 // A stored arc that ends early: a non-finite derivative makes the integrator
                 // report the failure instead of flying on a wrong reference.
-                Err(_) => return SVector::from_element(f64::NAN),
+                Err(_) => {
+                    out.fill(f64::NAN);
+                    return;
+                }
             },
         };
         let q = y.fixed_rows::<NQ>(r).into_owned();
@@ -321,7 +335,6 @@ impl<M: KaneModel<NQ, NU, NB>, const NQ: usize, const NU: usize, const NB: usize
             .derivatives(&q, &u, |k| self.loads_at(t, &reference, &q, &u, k));
         out.fixed_rows_mut::<NQ>(r).copy_from(&qd);
         out.fixed_rows_mut::<NU>(r + NQ).copy_from(&ud);
-        out
     }
 
     /// q', u' (SI) and their Jacobian at time `t` (s) with the reference point at `reference`

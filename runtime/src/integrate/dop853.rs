@@ -206,40 +206,58 @@ const D: [[f64; STAGES_DENSE]; 4] = {
     d
 };
 
-/// The DOP853 pair; holds its 16 stage vectors so stepping allocates nothing.
+/// The DOP853 pair; holds its 16 stage vectors and the stage state so stepping allocates and
+/// copies nothing: the right-hand side writes each stage's derivative into its slot.
 #[derive(Clone)]
 pub struct Dop853<const N: usize> {
     k: [SVector<f64, N>; STAGES_DENSE],
+    /// The state at which the next stage is evaluated.
+    y_stage: SVector<f64, N>,
 }
 
 impl<const N: usize> Default for Dop853<N> {
     fn default() -> Self {
         Self {
             k: [SVector::zeros(); STAGES_DENSE],
+            y_stage: SVector::zeros(),
         }
     }
 }
 
-impl<const N: usize> Dop853<N> {
-    /// y + h sum_{j < s} a_sj k_j (the sum in stage order, then scaled by h and added to y,
-    /// as `dop853.f` forms it), as plain loops over the components that the compiler
-    /// vectorises.
-    #[inline]
-    fn stage_state(&self, s: usize, y: &SVector<f64, N>, h: f64) -> SVector<f64, N> {
-        let mut acc = [0.0; N];
-        for (j, &a) in A[s][..s].iter().enumerate() {
+/// y + h sum_{j < S} a_Sj k_j into `out` (the sum in stage order, then scaled by h and added to
+/// y, as `dop853.f` forms it). With the stage a constant the sum over j unrolls, its zero
+/// coefficients drop out, and the loop over the components vectorises with the partial sums in
+/// registers.
+#[inline(always)]
+fn stage_state<const S: usize, const N: usize>(
+    k: &[SVector<f64, N>; STAGES_DENSE],
+    y: &SVector<f64, N>,
+    h: f64,
+    out: &mut SVector<f64, N>,
+) {
+    for i in 0..N {
+        let mut acc = 0.0;
+        for (j, &a) in A[S][..S].iter().enumerate() {
             if a != 0.0 {
-                let k = self.k[j].as_slice();
-                for i in 0..N {
-                    acc[i] += a * k[i];
-                }
+                acc += a * k[j][i];
             }
         }
-        let mut out = *y;
-        for i in 0..N {
-            out[i] += acc[i] * h;
-        }
-        out
+        out[i] = y[i] + acc * h;
+    }
+}
+
+impl<const N: usize> Dop853<N> {
+    /// Stage `S`: k_S = f(t + c_S h, y + h sum_{j < S} a_Sj k_j).
+    #[inline(always)]
+    fn stage<const S: usize, R: Rhs<N>>(
+        &mut self,
+        rhs: &mut R,
+        t: f64,
+        y: &SVector<f64, N>,
+        h: f64,
+    ) -> Result<(), RhsError> {
+        stage_state::<S, N>(&self.k, y, h, &mut self.y_stage);
+        rhs.eval(t + C[S] * h, &self.y_stage, &mut self.k[S])
     }
 }
 
@@ -285,13 +303,20 @@ impl<const N: usize> Method<N> for Dop853<N> {
         tol: &Tolerances<N>,
     ) -> Result<Trial<N>, RhsError> {
         self.k[0] = *f0;
-        for (s, c) in C.iter().enumerate().take(STAGES).skip(1) {
-            let ys = self.stage_state(s, y, h);
-            self.k[s] = rhs.eval(t + c * h, &ys)?;
-        }
-        let y_new = self.stage_state(STAGES, y, h);
-        let f_new = rhs.eval(t + h, &y_new)?;
-        self.k[STAGES] = f_new;
+        self.stage::<1, R>(rhs, t, y, h)?;
+        self.stage::<2, R>(rhs, t, y, h)?;
+        self.stage::<3, R>(rhs, t, y, h)?;
+        self.stage::<4, R>(rhs, t, y, h)?;
+        self.stage::<5, R>(rhs, t, y, h)?;
+        self.stage::<6, R>(rhs, t, y, h)?;
+        self.stage::<7, R>(rhs, t, y, h)?;
+        self.stage::<8, R>(rhs, t, y, h)?;
+        self.stage::<9, R>(rhs, t, y, h)?;
+        self.stage::<10, R>(rhs, t, y, h)?;
+        self.stage::<11, R>(rhs, t, y, h)?;
+        // Row STAGES of A holds the weights: this "stage" is y_new and f(t + h, y_new).
+        self.stage::<STAGES, R>(rhs, t, y, h)?;
+        let (y_new, f_new) = (self.y_stage, self.k[STAGES]);
 
         // The two error estimates, component-wise: e3 = (y_new - y)/h - sum BHH_j k_j and
         // e5 = sum ER_j k_j, each summed in coefficient order.
@@ -338,10 +363,9 @@ impl<const N: usize> Method<N> for Dop853<N> {
     ) -> Result<Dop853Dense<N>, RhsError> {
         self.k[0] = *f0;
         self.k[STAGES] = *f_new;
-        for (s, c) in C.iter().enumerate().skip(STAGES + 1) {
-            let ys = self.stage_state(s, y, h);
-            self.k[s] = rhs.eval(t + c * h, &ys)?;
-        }
+        self.stage::<13, R>(rhs, t, y, h)?;
+        self.stage::<14, R>(rhs, t, y, h)?;
+        self.stage::<15, R>(rhs, t, y, h)?;
         let dy = y_new - y;
         let bspl = f0 * h - dy;
         let r3 = dy - f_new * h - bspl;

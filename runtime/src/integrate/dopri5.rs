@@ -143,11 +143,11 @@ impl<const N: usize> Method<N> for Dopri5<N> {
         self.k[0] = *f0;
         for s in 1..STAGES - 1 {
             let ys = y + self.combine(&A[s][..s]) * h;
-            self.k[s] = rhs.eval(t + C[s] * h, &ys)?;
+            rhs.eval(t + C[s] * h, &ys, &mut self.k[s])?;
         }
         let y_new = y + self.combine(&A[STAGES - 1]) * h;
-        let f_new = rhs.eval(t + h, &y_new)?;
-        self.k[STAGES - 1] = f_new;
+        rhs.eval(t + h, &y_new, &mut self.k[STAGES - 1])?;
+        let f_new = self.k[STAGES - 1];
         let e = self.combine(&E) * h;
         let sum: f64 = (0..N)
             .map(|i| (e[i] / tol.weight(i, y[i], y_new[i])).powi(2))

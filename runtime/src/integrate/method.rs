@@ -6,14 +6,25 @@ use nalgebra::SVector;
 
 /// A right-hand side y' = f(t, y) that counts its evaluations.
 pub trait Rhs<const N: usize> {
-    /// Evaluate f(t, y).
-    fn eval(&mut self, t: f64, y: &SVector<f64, N>) -> Result<SVector<f64, N>, RhsError>;
+    /// Evaluate f(t, y) into `out` (a stage buffer of the method, so nothing is copied).
+    fn eval(
+        &mut self,
+        t: f64,
+        y: &SVector<f64, N>,
+        out: &mut SVector<f64, N>,
+    ) -> Result<(), RhsError>;
     /// Number of evaluations so far.
     fn evaluations(&self) -> usize;
 }
 
 /// A plain closure `FnMut(t, &y) -> y'` as a [`Rhs`].
 pub struct Plain<F> {
+    f: F,
+    count: usize,
+}
+
+/// A closure `FnMut(t, &y, &mut y')` that writes the derivative in place, as a [`Rhs`].
+pub struct InPlace<F> {
     f: F,
     count: usize,
 }
@@ -25,6 +36,13 @@ pub struct Fallible<F> {
 }
 
 impl<F> Plain<F> {
+    /// Wrap a closure.
+    pub fn new(f: F) -> Self {
+        Self { f, count: 0 }
+    }
+}
+
+impl<F> InPlace<F> {
     /// Wrap a closure.
     pub fn new(f: F) -> Self {
         Self { f, count: 0 }
@@ -43,9 +61,35 @@ where
     F: FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
 {
     #[inline]
-    fn eval(&mut self, t: f64, y: &SVector<f64, N>) -> Result<SVector<f64, N>, RhsError> {
+    fn eval(
+        &mut self,
+        t: f64,
+        y: &SVector<f64, N>,
+        out: &mut SVector<f64, N>,
+    ) -> Result<(), RhsError> {
         self.count += 1;
-        Ok((self.f)(t, y))
+        *out = (self.f)(t, y);
+        Ok(())
+    }
+    fn evaluations(&self) -> usize {
+        self.count
+    }
+}
+
+impl<const N: usize, F> Rhs<N> for InPlace<F>
+where
+    F: FnMut(f64, &SVector<f64, N>, &mut SVector<f64, N>),
+{
+    #[inline]
+    fn eval(
+        &mut self,
+        t: f64,
+        y: &SVector<f64, N>,
+        out: &mut SVector<f64, N>,
+    ) -> Result<(), RhsError> {
+        self.count += 1;
+        (self.f)(t, y, out);
+        Ok(())
     }
     fn evaluations(&self) -> usize {
         self.count
@@ -57,9 +101,15 @@ where
     F: FnMut(f64, &SVector<f64, N>) -> Result<SVector<f64, N>, RhsError>,
 {
     #[inline]
-    fn eval(&mut self, t: f64, y: &SVector<f64, N>) -> Result<SVector<f64, N>, RhsError> {
+    fn eval(
+        &mut self,
+        t: f64,
+        y: &SVector<f64, N>,
+        out: &mut SVector<f64, N>,
+    ) -> Result<(), RhsError> {
         self.count += 1;
-        (self.f)(t, y)
+        *out = (self.f)(t, y)?;
+        Ok(())
     }
     fn evaluations(&self) -> usize {
         self.count

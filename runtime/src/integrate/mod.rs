@@ -22,7 +22,7 @@ pub use dop853::{Dop853, Dop853Dense};
 pub use dopri5::{Dopri5, Dopri5Dense};
 pub use error::{IntegrateError, RhsError};
 pub use events::{next_event, Crossing, Direction, Event};
-pub use method::{DenseOutput, Fallible, Method, Plain, Rhs, Trial};
+pub use method::{DenseOutput, Fallible, InPlace, Method, Plain, Rhs, Trial};
 pub use solve::{integrate, integrate_fallible, integrate_to_event, Solution};
 pub use stepper::{Options, Stats, Stepper};
 pub use tolerance::{Tolerance, Tolerances};

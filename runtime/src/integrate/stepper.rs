@@ -137,8 +137,8 @@ impl<const N: usize, M: Method<N>, R: Rhs<N>> Stepper<N, M, R> {
                 "h_max must be positive".into(),
             ));
         }
-        let f0 = rhs
-            .eval(t0, &y0)
+        let mut f0 = SVector::zeros();
+        rhs.eval(t0, &y0, &mut f0)
             .map_err(|source| IntegrateError::Rhs { t: t0, source })?;
         if !all_finite(&f0) {
             return Err(IntegrateError::NonFinite { t: t0 });
@@ -192,9 +192,9 @@ impl<const N: usize, M: Method<N>, R: Rhs<N>> Stepper<N, M, R> {
         };
         h = h.min(self.h_max) * self.dir;
         let y1 = self.y + self.f * h;
-        let f1 = self
-            .rhs
-            .eval(self.t + h, &y1)
+        let mut f1 = SVector::zeros();
+        self.rhs
+            .eval(self.t + h, &y1, &mut f1)
             .map_err(|source| IntegrateError::Rhs { t: self.t, source })?;
         let mut der2 = 0.0;
         for i in 0..N {
