@@ -12,6 +12,7 @@ use super::shooting::SHOOTING_TOL;
 use super::variational::Dynamics;
 use crate::integrate::{DenseOutput, Dop853, Dop853Dense, Options, Plain, Stepper};
 use nalgebra::Vector3;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// The reference at one instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -45,6 +46,20 @@ pub struct ReferenceTrajectory {
     start: f64,
     end: f64,
     periodic: bool,
+    hint: SegmentHint,
+}
+
+/// The segment the last lookup found. A coupled run evaluates the reference thousands of times
+/// within one stored step before moving to the next, so checking this segment and the next
+/// replaces the binary search. Relaxed atomics keep the trajectory `Sync`; a stale hint (another
+/// thread's lookup) only costs the search.
+#[derive(Debug, Default)]
+struct SegmentHint(AtomicUsize);
+
+impl Clone for SegmentHint {
+    fn clone(&self) -> Self {
+        SegmentHint(AtomicUsize::new(self.0.load(Ordering::Relaxed)))
+    }
 }
 
 impl ReferenceTrajectory {
@@ -64,6 +79,7 @@ impl ReferenceTrajectory {
             start: t0.min(t1),
             end: t0.max(t1),
             periodic: false,
+            hint: SegmentHint::default(),
         })
     }
 
@@ -92,9 +108,27 @@ impl ReferenceTrajectory {
     /// The interpolated state at time `t`.
     pub fn state(&self, t: f64) -> Result<State, OutsideSpan> {
         let tm = self.wrap(t)?;
-        let i = self.segments.partition_point(|s| s.t_end() < tm);
-        let seg = &self.segments[i.min(self.segments.len() - 1)];
-        Ok(seg.eval(tm))
+        Ok(self.segments[self.segment(tm)].eval(tm))
+    }
+
+    /// The stored step that holds `tm` (inside the span): the first whose end is not before
+    /// `tm`, or the last. The hinted segment and the one after it are tried before a search.
+    fn segment(&self, tm: f64) -> usize {
+        let last = self.segments.len() - 1;
+        let holds = |i: usize| {
+            (i == 0 || self.segments[i - 1].t_end() < tm)
+                && (i == last || self.segments[i].t_end() >= tm)
+        };
+        let hint = self.hint.0.load(Ordering::Relaxed).min(last);
+        let i = if holds(hint) {
+            return hint;
+        } else if hint < last && holds(hint + 1) {
+            hint + 1
+        } else {
+            self.segments.partition_point(|s| s.t_end() < tm).min(last)
+        };
+        self.hint.0.store(i, Ordering::Relaxed);
+        i
     }
 
     /// State and accelerations at time `t` (the accelerations are the equations of motion
@@ -114,7 +148,14 @@ impl ReferenceTrajectory {
     fn wrap(&self, t: f64) -> Result<f64, OutsideSpan> {
         let span = self.end - self.start;
         if self.periodic && span > 0.0 && t.is_finite() {
-            return Ok(self.start + (t - self.start).rem_euclid(span));
+            // Within the first period the remainder is the offset itself: no fmod.
+            let offset = t - self.start;
+            let offset = if (0.0..span).contains(&offset) {
+                offset
+            } else {
+                offset.rem_euclid(span)
+            };
+            return Ok(self.start + offset);
         }
         if t >= self.start && t <= self.end && !self.segments.is_empty() {
             Ok(t)
