@@ -40,14 +40,15 @@ impl Cr3bp {
     }
 
     /// Point-mass gravity of Earth and Moon at `r` (inertial acceleration, a components).
+    #[inline]
     pub fn gravity(&self, r: &Vector3<f64>) -> Vector3<f64> {
-        self.primaries()
-            .iter()
-            .map(|(rp, gm)| {
-                let d = r - rp;
-                -d * (*gm / d.norm().powi(3))
-            })
-            .sum()
+        let [earth, moon] = self.primaries();
+        let from = |(rp, gm): (Vector3<f64>, f64)| {
+            let d = r - rp;
+            -d * (gm / d.norm().powi(3))
+        };
+        // The sum from zero, as the iterator's was (the sign of a zero component).
+        Vector3::zeros() + from(earth) + from(moon)
     }
 
     /// Gradient of [`Cr3bp::gravity`] with respect to position (symmetric 3x3).
@@ -64,6 +65,7 @@ impl Cr3bp {
     }
 
     /// Rotating-frame acceleration (x'', y'', z'') with an applied acceleration `applied`.
+    #[inline]
     pub fn acceleration(&self, s: &State, applied: &Vector3<f64>) -> Vector3<f64> {
         let r = s.fixed_rows::<3>(0).into_owned();
         let g = self.gravity(&r);
@@ -75,6 +77,7 @@ impl Cr3bp {
     }
 
     /// Time derivative of the state with an applied acceleration.
+    #[inline]
     pub fn rhs(&self, s: &State, applied: &Vector3<f64>) -> State {
         let a = self.acceleration(s, applied);
         Vector6::new(s[3], s[4], s[5], a[0], a[1], a[2])

@@ -73,6 +73,7 @@ pub enum Forcing {
 
 impl Forcing {
     /// The applied acceleration at time `t` (nondimensional, a components).
+    #[inline]
     pub fn at(&self, t: f64) -> Vector3<f64> {
         match self {
             Forcing::None => Vector3::zeros(),

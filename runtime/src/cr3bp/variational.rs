@@ -33,6 +33,7 @@ impl Dynamics {
     }
 
     /// s' at time `t`.
+    #[inline]
     pub fn rhs(&self, t: f64, s: &State) -> State {
         self.model.rhs(s, &self.forcing.at(t))
     }
