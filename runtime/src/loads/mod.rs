@@ -58,8 +58,10 @@ impl LoadInstant {
     #[inline]
     pub fn new(t: f64, reference: &[f64; 6], environment: &Environment) -> LoadInstant {
         let r_o = Vector3::new(reference[0], reference[1], reference[2]) * L_STAR_M;
+        let [earth, moon] = primaries();
+        let seen_from = |(r_p, gm): (Vector3<f64>, f64)| gravity::FromPrimary::new(gm, r_o - r_p);
         LoadInstant {
-            primaries: primaries().map(|(r_p, gm)| gravity::FromPrimary::new(gm, r_o - r_p)),
+            primaries: [seen_from(earth), seen_from(moon)],
             sail: environment
                 .sail
                 .map(|s| sail::SailAt::new(&s, t / t_star_s())),
