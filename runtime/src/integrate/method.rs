@@ -17,104 +17,75 @@ pub trait Rhs<const N: usize> {
     fn evaluations(&self) -> usize;
 }
 
-/// A plain closure `FnMut(t, &y) -> y'` as a [`Rhs`].
-pub struct Plain<F> {
-    f: F,
-    count: usize,
+/// Defines a [`Rhs`] that wraps one kind of closure and counts its calls: the closure's bound
+/// and how one call fills `out`.
+macro_rules! closure_rhs {
+    ($(#[$doc:meta])* $name:ident, [$($bound:tt)+], |$f:ident, $t:ident, $y:ident, $out:ident| $call:block) => {
+        $(#[$doc])*
+        pub struct $name<F> {
+            f: F,
+            count: usize,
+        }
+
+        impl<F> $name<F> {
+            /// Wrap a closure.
+            pub fn new(f: F) -> Self {
+                Self { f, count: 0 }
+            }
+        }
+
+        impl<const N: usize, F> Rhs<N> for $name<F>
+        where
+            F: $($bound)+,
+        {
+            #[inline]
+            fn eval(
+                &mut self,
+                $t: f64,
+                $y: &SVector<f64, N>,
+                $out: &mut SVector<f64, N>,
+            ) -> Result<(), RhsError> {
+                self.count += 1;
+                let $f = &mut self.f;
+                $call
+            }
+            fn evaluations(&self) -> usize {
+                self.count
+            }
+        }
+    };
 }
 
-/// A closure `FnMut(t, &y, &mut y')` that writes the derivative in place, as a [`Rhs`].
-pub struct InPlace<F> {
-    f: F,
-    count: usize,
-}
-
-/// A fallible closure `FnMut(t, &y) -> Result<y', RhsError>` as a [`Rhs`].
-pub struct Fallible<F> {
-    f: F,
-    count: usize,
-}
-
-impl<F> Plain<F> {
-    /// Wrap a closure.
-    pub fn new(f: F) -> Self {
-        Self { f, count: 0 }
-    }
-}
-
-impl<F> InPlace<F> {
-    /// Wrap a closure.
-    pub fn new(f: F) -> Self {
-        Self { f, count: 0 }
-    }
-}
-
-impl<F> Fallible<F> {
-    /// Wrap a closure.
-    pub fn new(f: F) -> Self {
-        Self { f, count: 0 }
-    }
-}
-
-impl<const N: usize, F> Rhs<N> for Plain<F>
-where
-    F: FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
-{
-    #[inline]
-    fn eval(
-        &mut self,
-        t: f64,
-        y: &SVector<f64, N>,
-        out: &mut SVector<f64, N>,
-    ) -> Result<(), RhsError> {
-        self.count += 1;
-        *out = (self.f)(t, y);
+closure_rhs!(
+    /// A plain closure `FnMut(t, &y) -> y'` as a [`Rhs`].
+    Plain,
+    [FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>],
+    |f, t, y, out| {
+        *out = f(t, y);
         Ok(())
     }
-    fn evaluations(&self) -> usize {
-        self.count
-    }
-}
+);
 
-impl<const N: usize, F> Rhs<N> for InPlace<F>
-where
-    F: FnMut(f64, &SVector<f64, N>, &mut SVector<f64, N>),
-{
-    #[inline]
-    fn eval(
-        &mut self,
-        t: f64,
-        y: &SVector<f64, N>,
-        out: &mut SVector<f64, N>,
-    ) -> Result<(), RhsError> {
-        self.count += 1;
-        (self.f)(t, y, out);
+closure_rhs!(
+    /// A closure `FnMut(t, &y, &mut y')` that writes the derivative in place (into the method's
+    /// stage buffer, so nothing is copied), as a [`Rhs`].
+    InPlace,
+    [FnMut(f64, &SVector<f64, N>, &mut SVector<f64, N>)],
+    |f, t, y, out| {
+        f(t, y, out);
         Ok(())
     }
-    fn evaluations(&self) -> usize {
-        self.count
-    }
-}
+);
 
-impl<const N: usize, F> Rhs<N> for Fallible<F>
-where
-    F: FnMut(f64, &SVector<f64, N>) -> Result<SVector<f64, N>, RhsError>,
-{
-    #[inline]
-    fn eval(
-        &mut self,
-        t: f64,
-        y: &SVector<f64, N>,
-        out: &mut SVector<f64, N>,
-    ) -> Result<(), RhsError> {
-        self.count += 1;
-        *out = (self.f)(t, y)?;
+closure_rhs!(
+    /// A fallible closure `FnMut(t, &y) -> Result<y', RhsError>` as a [`Rhs`].
+    Fallible,
+    [FnMut(f64, &SVector<f64, N>) -> Result<SVector<f64, N>, RhsError>],
+    |f, t, y, out| {
+        *out = f(t, y)?;
         Ok(())
     }
-    fn evaluations(&self) -> usize {
-        self.count
-    }
-}
+);
 
 /// A continuous extension of one accepted step, valid on `[t_start, t_end]` (or the reverse
 /// interval when integrating backwards).
