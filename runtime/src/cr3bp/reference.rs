@@ -120,9 +120,10 @@ impl ReferenceTrajectory {
                 && (i == last || self.segments[i].t_end() >= tm)
         };
         let hint = self.hint.0.load(Ordering::Relaxed).min(last);
-        let i = if holds(hint) {
+        if holds(hint) {
             return hint;
-        } else if hint < last && holds(hint + 1) {
+        }
+        let i = if hint < last && holds(hint + 1) {
             hint + 1
         } else {
             self.segments.partition_point(|s| s.t_end() < tm).min(last)
