@@ -125,9 +125,10 @@ fn answers_the_jacobian_when_asked() {
     // Truncation (h^4) is negligible, but u' is a small difference of larger terms, so the
     // differences carry rounding noise, measured as the spread between steps h and h/4: the
     // bound is 1e-5 of the entry plus 10 times that spread, plus 1e-10 of the row's largest
-    // entry (the derivative tolerance of the project: an entry 1e-8 below its row, d u2'/d e4
-    // of the gravity gradient here, agrees to 2e-3 of itself, 2e-11 of the row, with this
-    // spread too small to cover it). A 1e-4 error in any block fails it.
+    // entry: the spread can miss the rounding of an entry far below its row (d u2'/d e4 here,
+    // 1e-8 of its row, whose differences at these steps are off by 2e-3 of it, 2e-11 of the
+    // row; with steps of 1e-5, which the unit-norm check does not allow here, the Jacobian
+    // agrees with them to 1.4e-5 of the entry). A 1e-4 error in any block fails it.
     use kane_cli::derivative::{derivative, Request};
     let registry = kane_cli::Registry::builtin();
     // Gravity and gravity gradient: smooth. (The two-sided sail's force is only once
