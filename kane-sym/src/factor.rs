@@ -121,3 +121,77 @@ pub fn factor_equations(eq: &mut Equations) {
     let map = factor_sums(&mut eq.graph, &roots);
     eq.visit_roots(&mut |id| *id = map[id.index()]);
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::expr::{Evaluator, Symbol, SymbolKind};
+
+    fn leaves(g: &mut Graph) -> [Id; 5] {
+        let s = |g: &mut Graph, kind, i: usize, name: &str| g.symbol(Symbol::new(kind, i), name);
+        [
+            s(g, SymbolKind::Param, 0, "a"),
+            s(g, SymbolKind::Param, 1, "b"),
+            s(g, SymbolKind::Speed, 0, "x"),
+            s(g, SymbolKind::Speed, 1, "y"),
+            s(g, SymbolKind::Speed, 2, "z"),
+        ]
+    }
+
+    fn value(g: &Graph, id: Id) -> f64 {
+        Evaluator::new(g, |s| {
+            1.0 + 0.37 * s.index as f64 + 0.11 * s.kind as u8 as f64
+        })
+        .eval(id)
+    }
+
+    #[test]
+    fn a_shared_factor_is_pulled_out_once() {
+        let mut g = Graph::new();
+        let [a, b, x, y, _] = leaves(&mut g);
+        let abx = g.product(&[(a, 1), (b, 1), (x, 1)]);
+        let aby = g.product(&[(a, 1), (b, 1), (y, 1)]);
+        let sum = g.sub(abx, aby);
+        let map = factor_sums(&mut g, &[sum]);
+        let factored = map[sum.index()];
+        let x_minus_y = g.sub(x, y);
+        let want = g.product(&[(a, 1), (b, 1), (x_minus_y, 1)]);
+        assert_eq!(factored, want, "{}", g.to_text(factored));
+        assert_eq!(g.op_counts(&[sum]).total(), 5);
+        assert_eq!(g.op_counts(&[factored]).total(), 3);
+        // The same value up to the rounding of a different association.
+        assert!((value(&g, factored) - value(&g, sum)).abs() <= 1e-15 * value(&g, sum).abs());
+    }
+
+    #[test]
+    fn terms_other_expressions_use_are_left_whole() {
+        let mut g = Graph::new();
+        let [a, b, x, y, z] = leaves(&mut g);
+        let ax = g.mul(a, x);
+        let ay = g.mul(a, y);
+        let bz = g.mul(b, z);
+        let first = g.add(ax, ay);
+        let second = g.add(ax, bz);
+        let map = factor_sums(&mut g, &[first, second]);
+        assert_eq!(map[first.index()], first);
+        assert_eq!(map[second.index()], second);
+    }
+
+    #[test]
+    fn factoring_recurses_inside_and_outside_the_factor() {
+        // x y a + x y b + x z + z a + z b: x first (three terms), then y inside, z outside.
+        let mut g = Graph::new();
+        let [a, b, x, y, z] = leaves(&mut g);
+        let terms = [
+            g.product(&[(x, 1), (y, 1), (a, 1)]),
+            g.product(&[(x, 1), (y, 1), (b, 1)]),
+            g.mul(x, z),
+            g.mul(z, a),
+            g.mul(z, b),
+        ];
+        let sum = g.sum(&terms);
+        let factored = factor_sums(&mut g, &[sum])[sum.index()];
+        assert!(g.op_counts(&[factored]).total() < g.op_counts(&[sum]).total());
+        assert!((value(&g, factored) - value(&g, sum)).abs() <= 1e-15 * value(&g, sum).abs());
+    }
+}

@@ -8,6 +8,7 @@ mod jacobian_by_differences;
 mod joint_forces;
 mod lagrange_chains;
 mod mass_scaling;
+mod prepared;
 mod rigid_body_euler;
 mod stability;
 mod torque_free;
