@@ -6,8 +6,9 @@
 //! trajectory. `constants()` computes them; `derivatives_prepared` reads them from that array
 //! and evaluates only what depends on the state and the loads. A value is hoisted where the
 //! state-dependent code meets it (the largest parameter-only subexpressions it uses), and the
-//! parameter factors of a product are hoisted as one (`omega i1 x` reads `omega i1`), so the
-//! array holds nothing the evaluation does not read.
+//! parameter factors of a product are hoisted as one (`omega i1 x` reads `omega i1`). One array
+//! serves every generated function (the Jacobian's constants too), so it holds nothing they do
+//! not read; a function that reads only part of it, inlined, lets the compiler drop the rest.
 
 use crate::expr::{FxHashMap, Graph, Id, Node, OpCounts, SymbolKind};
 
