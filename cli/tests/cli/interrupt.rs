@@ -79,8 +79,10 @@ fn sigint_during_a_coupled_design_ends_it_promptly() {
     // The coupled design of the spinning sail: minutes of coupled runs in a test build.
     let scenario = write_scenario(&dir, "design", &scenario_json("v6_control_coupled_0p2"));
     let out = dir.join("out");
-    // The uncorrected flight to 0.2 rev takes well under 4 s; then the design runs.
-    let (o, after_signal, staging) = interrupt_run(&dir, &scenario, &out, Duration::from_secs(4));
+    // The uncorrected flight to 0.2 rev takes well under 4 s on an idle machine, but more than
+    // 4 s with both cores busy (it failed so under a load of 9); the design after it runs for
+    // minutes, so a signal after 10 s still lands inside it.
+    let (o, after_signal, staging) = interrupt_run(&dir, &scenario, &out, Duration::from_secs(10));
     assert_eq!(o.code, Some(130), "{o:?}");
     assert!(
         o.error_line().contains("during the turn-and-hold design"),
