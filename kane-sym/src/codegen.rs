@@ -673,6 +673,7 @@ impl Emit<'_> {
         let qd = svector(&code, &self.eq.qdot);
         let ud = svector(&code, &self.eq.udot);
         quote! {
+            #[inline]
             fn derivatives_prepared<F>(&self, __constants: &[f64; #k], q: &#rt::nalgebra::SVector<f64, #nq>, u: &#rt::nalgebra::SVector<f64, #nu>, loads: F)
                 -> (#rt::nalgebra::SVector<f64, #nq>, #rt::nalgebra::SVector<f64, #nu>)
             where

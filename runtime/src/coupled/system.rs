@@ -338,10 +338,10 @@ where
         let reference = match &self.reference {
             ReferenceSource::Integrated(dynamics) => {
                 let s = y.fixed_rows::<6>(0).into_owned();
-                // d/dt (s) = f(tau, s) / t*, tau = t / t*.
-                let ts = t_star_s();
+                // d/dt (s) = f(tau, s) / t* = Omega f(tau, s), tau = t / t* (a product, not
+                // six divisions, on every evaluation).
                 out.fixed_rows_mut::<6>(0)
-                    .copy_from(&(dynamics.rhs(t / ts, &s) / ts));
+                    .copy_from(&(dynamics.rhs(t / t_star_s(), &s) * omega_rad_s()));
                 s
             }
             ReferenceSource::Stored(traj) => match traj.state(t / t_star_s()) {
