@@ -7,6 +7,10 @@ use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, Criterion};
+
+#[cfg(target_arch = "x86_64")]
+#[path = "anchor/hand_simd.rs"]
+mod hand_simd;
 use kane_models::{RigidBody, TwoBody};
 use kane_runtime::nalgebra::{SVector, Vector3};
 use kane_runtime::{KaneModel, Loads};
@@ -113,6 +117,63 @@ fn benches(c: &mut Criterion) {
         cases::<RigidBody, 7, 6, 1>("states_rigid_body.bin", &["m", "i1", "i2", "i3"], "omega");
     ring(c, "anchor_states/rigid_body_rhs", &rigid);
     ring(c, "anchor_states/two_body_rhs", &two);
+    #[cfg(target_arch = "x86_64")]
+    if is_x86_feature_detected!("avx2") {
+        hand_vectorised(c, &rigid);
+    }
+}
+
+/// The bound: the rigid body's right-hand side in hand-written AVX2 over the same records
+/// (README, Performance), checked against the generated code first.
+#[cfg(target_arch = "x86_64")]
+fn hand_vectorised(c: &mut Criterion, rigid: &[Case<RigidBody, 7, 6, 1>]) {
+    use hand_simd::{Prepared, STRIDE};
+    let mut records = vec![0.0; 64 * STRIDE + 8];
+    let mut prepared = Vec::new();
+    for (k, case) in rigid.iter().enumerate() {
+        let r = &mut records[k * STRIDE..(k + 1) * STRIDE];
+        r[..7].copy_from_slice(case.q.as_slice());
+        r[7..13].copy_from_slice(case.u.as_slice());
+        let m = &case.model;
+        r[13..18].copy_from_slice(&[m.m, m.i1, m.i2, m.i3, m.omega]);
+        r[18..21].copy_from_slice(case.loads.force[0].as_slice());
+        r[21..24].copy_from_slice(case.loads.torque[0].as_slice());
+        prepared.push(Prepared::new(m.m, m.i1, m.i2, m.i3, m.omega));
+        let (qd, ud) = m.derivatives_prepared(&case.constants, &case.q, &case.u, |_| case.loads);
+        let mut out = [0.0; 16];
+        // SAFETY: AVX2 was detected; the record is followed by 8 padding values, out has 16.
+        unsafe {
+            hand_simd::rhs(
+                records.as_ptr().add(k * STRIDE),
+                &prepared[k],
+                out.as_mut_ptr(),
+            )
+        };
+        for (i, want) in qd.iter().chain(ud.iter()).enumerate() {
+            let scale = qd.amax().max(ud.amax());
+            assert!(
+                (out[i] - want).abs() <= 1e-12 * scale,
+                "record {k}, output {i}"
+            );
+        }
+    }
+    let mut i = 0usize;
+    let mut out = [0.0f64; 16];
+    c.bench_function("anchor_states/rigid_body_rhs_hand_avx2", |b| {
+        b.iter(|| {
+            let k = i & 63;
+            i = i.wrapping_add(1);
+            // SAFETY: as above.
+            unsafe {
+                hand_simd::rhs(
+                    black_box(records.as_ptr().add(k * STRIDE)),
+                    black_box(&prepared[k]),
+                    out.as_mut_ptr(),
+                )
+            };
+            black_box(&out);
+        })
+    });
 }
 
 criterion_group!(anchor, benches);
