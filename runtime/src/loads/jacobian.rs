@@ -111,7 +111,8 @@ fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0)
 }
 
-/// The loads of [`super::body_loads`] (the same values, computed the same way) and, per body,
+/// The loads of [`super::body_loads`] (the same values, computed the same way, to the rounding of
+/// multiply-adds the compiler fuses differently) and, per body,
 /// their Jacobian with respect to the body's kinematics and the reference state. Arguments as
 /// for [`super::body_loads`]: `t` in s, `reference` the nondimensional CR3BP state of O.
 pub fn body_loads_with_jacobian<const NB: usize, const NA: usize>(
@@ -404,12 +405,22 @@ mod tests {
         let t = 2.0e5;
         let (loads, jac): (Loads<2>, _) =
             body_loads_with_jacobian(t, &reference, &kin, &mass, &env);
-        assert_eq!(loads, body_loads(t, &reference, &kin, &mass, &env));
         let flat = |l: &Loads<2>, b: usize| {
             let mut v = l.force[b].as_slice().to_vec();
             v.extend(l.torque[b].as_slice());
             v
         };
+        // The same arithmetic; the compiler may fuse different multiply-adds in the two
+        // functions (fp-contract, .cargo/config.toml), so equal to a few roundings.
+        let plain = body_loads(t, &reference, &kin, &mass, &env);
+        for b in 0..2 {
+            for (x, y) in flat(&loads, b).iter().zip(flat(&plain, b)) {
+                assert!(
+                    (x - y).abs() <= 8.0 * f64::EPSILON * x.abs(),
+                    "body {b}: {x} {y}"
+                );
+            }
+        }
         for b in 0..2 {
             let j = &jac[b];
             // Position (3) and the nine direction cosines (row-major).

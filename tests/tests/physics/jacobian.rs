@@ -254,6 +254,22 @@ fn scales<const M: usize, const A: usize, const B: usize>(
     })
 }
 
+/// The values of two generated functions of the same expressions: equal up to the roundings of
+/// the multiply-adds the compiler fuses differently in each (fp-contract, .cargo/config.toml),
+/// 1e-14 of the vector's largest entry (a few units in the last place after the solve).
+fn same_to_rounding(a: &[f64], b: &[f64], what: &str) {
+    let scale = a
+        .iter()
+        .chain(b)
+        .fold(f64::MIN_POSITIVE, |m, x| m.max(x.abs()));
+    for (i, (x, y)) in a.iter().zip(b).enumerate() {
+        assert!(
+            (x - y).abs() <= 1e-14 * scale,
+            "{what}[{i}]: {x} against {y}"
+        );
+    }
+}
+
 fn check_model<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize>(
     seed: u64,
     states: usize,
@@ -270,7 +286,8 @@ fn check_model<M, const NQ: usize, const NU: usize, const NB: usize, const NA: u
         // 1. Fixed loads: dq'/d(q, u), du'/d(q, u).
         let (qd, ud, jac) = model.derivatives_with_jacobian(&q, &u, |_, _| (loads, None));
         let (qd0, ud0) = model.derivatives(&q, &u, |_| loads);
-        assert_eq!((qd, ud), (qd0, ud0), "values differ from derivatives()");
+        same_to_rounding(qd.as_slice(), qd0.as_slice(), "q' of derivatives()");
+        same_to_rounding(ud.as_slice(), ud0.as_slice(), "u' of derivatives()");
         let sq = scales(&jac.qdot_q, &jac.qdot_u, &qd);
         let su = scales(&jac.udot_q, &jac.udot_u, &ud);
         let f_qq = |x: &SVector<f64, NQ>| model.derivatives(x, &u, |_| loads).0;
@@ -479,8 +496,12 @@ fn check_coupled<M, const NQ: usize, const NU: usize, const NB: usize, const NX:
         let (qd, ud, jac, _) = system.derivatives_with_jacobian(t, &reference, &q, &u);
         let y: SVector<f64, NX> = system.join(&reference, &q, &u).unwrap();
         let rhs = system.rhs(t, &y);
-        assert_eq!(rhs.fixed_rows::<NQ>(6).into_owned(), qd);
-        assert_eq!(rhs.fixed_rows::<NU>(6 + NQ).into_owned(), ud);
+        same_to_rounding(&rhs.as_slice()[6..6 + NQ], qd.as_slice(), "q' of rhs()");
+        same_to_rounding(
+            &rhs.as_slice()[6 + NQ..6 + NQ + NU],
+            ud.as_slice(),
+            "u' of rhs()",
+        );
         let su = scales(&jac.udot_q, &jac.udot_u, &ud);
         let fq = |x: &SVector<f64, NQ>| {
             let y: SVector<f64, NX> = system.join(&reference, x, &u).unwrap();
