@@ -7,13 +7,13 @@ use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use kane_models::{RigidBody, TwoBody};
+use kane_runtime::nalgebra::{SVector, Vector3};
+use kane_runtime::{KaneModel, Loads};
 
 #[cfg(target_arch = "x86_64")]
 #[path = "anchor/hand_simd.rs"]
 mod hand_simd;
-use kane_models::{RigidBody, TwoBody};
-use kane_runtime::nalgebra::{SVector, Vector3};
-use kane_runtime::{KaneModel, Loads};
 
 /// One record: the model with its parameters (and their constants), the state and the loads.
 struct Case<M: KaneModel<NQ, NU, NB>, const NQ: usize, const NU: usize, const NB: usize> {
@@ -149,8 +149,8 @@ fn hand_vectorised(c: &mut Criterion, rigid: &[Case<RigidBody, 7, 6, 1>]) {
                 out.as_mut_ptr(),
             )
         };
+        let scale = qd.amax().max(ud.amax());
         for (i, want) in qd.iter().chain(ud.iter()).enumerate() {
-            let scale = qd.amax().max(ud.amax());
             assert!(
                 (out[i] - want).abs() <= 1e-12 * scale,
                 "record {k}, output {i}"
