@@ -370,10 +370,10 @@ where
     /// `udot_q` and `udot_u` are total derivatives with the reference state held fixed (the
     /// full d(q', u')/d(q, u) is `[[qdot_q, qdot_u], [udot_q, udot_u]]`), and the last value
     /// is du'/d(reference state) (SI per nondimensional unit; q' does not depend on it).
-    /// Allocation-free; the values are those of [`Self::rhs`] (to rounding: the compiler may fuse
-    /// multiply-adds differently in the two). The user loads' share of the
-    /// Jacobian is taken by central differences (2 (NQ + NU) evaluations of those loads); their
-    /// dependence on the reference state is not included.
+    /// Allocation-free; the values are those of [`Self::rhs`] (to rounding: the compiler may
+    /// fuse multiply-adds differently in the two). The user loads' share of the Jacobian is
+    /// taken by central differences (2 (NQ + NU) evaluations of those loads); their dependence
+    /// on the reference state is not included.
     pub fn derivatives_with_jacobian(
         &self,
         t: f64,
