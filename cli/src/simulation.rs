@@ -293,6 +293,73 @@ impl Row {
     }
 }
 
+/// Columns of `trajectory.csv` that every run has, before the joint columns.
+const ATTITUDE_COLUMNS: [&str; 8] = [
+    "t_s",
+    "revolutions",
+    "theta_deg",
+    "phi_deg",
+    "psi_deg",
+    "alpha_deg",
+    "zeta_deg",
+    "gamma_deg",
+];
+/// Columns every run has, between the joint and the speed columns.
+const POSITION_COLUMNS: [&str; 7] = [
+    "delta_x_km",
+    "delta_y_km",
+    "delta_z_km",
+    "delta_km",
+    "reference_x_km",
+    "reference_y_km",
+    "reference_z_km",
+];
+/// Columns every run has, between the speed and the load-source columns.
+const CHECK_COLUMNS: [&str; 3] = [
+    "euler_norm_error",
+    "reference_jacobi_drift",
+    "coupled_jacobi_relative_drift",
+];
+
+/// The names of the model- and load-dependent columns, made distinct from every column before
+/// them: a joint or speed column named like an earlier one (a joint angle `phi` against the
+/// 3-2-1 angle `phi_deg`) gets the prefix `joint_` or `speed_`, an output of the k-th load
+/// source (1-based) that an earlier column has (two `pd_attitude` sources) the prefix
+/// `load<k>_`; should that name be taken too, `_2`, `_3`, ... follow it.
+struct ColumnNames {
+    taken: std::collections::HashSet<String>,
+}
+
+impl ColumnNames {
+    fn new() -> ColumnNames {
+        ColumnNames {
+            taken: ATTITUDE_COLUMNS
+                .iter()
+                .chain(&POSITION_COLUMNS)
+                .chain(&CHECK_COLUMNS)
+                .map(|c| c.to_string())
+                .collect(),
+        }
+    }
+
+    /// `name`, or `prefix` + `name` if a column already has it, and so on.
+    fn claim(&mut self, name: &str, prefix: &str) -> String {
+        let first = if self.taken.contains(name) {
+            format!("{prefix}{name}")
+        } else {
+            name.to_string()
+        };
+        let mut chosen = first.clone();
+        let mut k = 2;
+        while self.taken.contains(&chosen) {
+            chosen = format!("{first}_{k}");
+            k += 1;
+        }
+        self.taken.insert(chosen.clone());
+        chosen
+    }
+}
+
 /// The table of a run: its rows and the names of the model-dependent columns.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Trajectory {
@@ -307,42 +374,13 @@ pub struct Trajectory {
 }
 
 impl Trajectory {
-    /// Column names of `trajectory.csv`.
+    /// Column names of `trajectory.csv`, no two alike (see [`ColumnNames`]).
     pub fn header(&self) -> Vec<String> {
-        let mut h: Vec<String> = [
-            "t_s",
-            "revolutions",
-            "theta_deg",
-            "phi_deg",
-            "psi_deg",
-            "alpha_deg",
-            "zeta_deg",
-            "gamma_deg",
-        ]
-        .map(String::from)
-        .to_vec();
+        let mut h: Vec<String> = ATTITUDE_COLUMNS.map(String::from).to_vec();
         h.extend(self.joint_columns.iter().cloned());
-        h.extend(
-            [
-                "delta_x_km",
-                "delta_y_km",
-                "delta_z_km",
-                "delta_km",
-                "reference_x_km",
-                "reference_y_km",
-                "reference_z_km",
-            ]
-            .map(String::from),
-        );
+        h.extend(POSITION_COLUMNS.map(String::from));
         h.extend(self.speed_columns.iter().cloned());
-        h.extend(
-            [
-                "euler_norm_error",
-                "reference_jacobi_drift",
-                "coupled_jacobi_relative_drift",
-            ]
-            .map(String::from),
-        );
+        h.extend(CHECK_COLUMNS.map(String::from));
         h.extend(self.load_columns.iter().cloned());
         h
     }
@@ -850,27 +888,42 @@ where
                 euler_norm_error: euler_norm_error(root, M::JOINTS, &smp.q),
                 reference_jacobi_drift: jacobi.map_or(f64::NAN, |(a, b)| b - a),
                 coupled_jacobi_relative_drift: coupled.map_or(f64::NAN, |(a, b)| (b - a) / a.abs()),
-                loads: load_outputs(system, smp).into_iter().map(|o| o.1).collect(),
+                loads: load_outputs(system, smp).into_iter().map(|o| o.2).collect(),
             }
         })
         .collect();
+    let mut names = ColumnNames::new();
+    let joint_columns = joints
+        .iter()
+        .map(|j| names.claim(&j.1, "joint_"))
+        .collect();
+    let speed_columns = M::U_NAMES
+        .iter()
+        .map(|n| names.claim(n, "speed_"))
+        .collect();
     let load_columns = samples
         .first()
-        .map(|smp| load_outputs(system, smp).into_iter().map(|o| o.0).collect())
+        .map(|smp| {
+            load_outputs(system, smp)
+                .into_iter()
+                .map(|(source, name, _)| names.claim(&name, &format!("load{}_", source + 1)))
+                .collect()
+        })
         .unwrap_or_default();
     Trajectory {
-        joint_columns: joints.into_iter().map(|j| j.1).collect(),
-        speed_columns: M::U_NAMES.iter().map(|n| n.to_string()).collect(),
+        joint_columns,
+        speed_columns,
         load_columns,
         rows,
     }
 }
 
-/// Every user load source's outputs at a sample, in source order.
+/// Every user load source's outputs at a sample, in source order: (the source's index, name,
+/// value).
 fn load_outputs<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize>(
     system: &CoupledSystem<M, NQ, NU, NB, NA>,
     smp: &Sample<NQ, NU>,
-) -> Vec<(String, f64)>
+) -> Vec<(usize, String, f64)>
 where
     M: KaneModel<NQ, NU, NB, NA>,
 {
@@ -889,7 +942,13 @@ where
     system
         .user_loads
         .iter()
-        .flat_map(|source| source.outputs(&ctx))
+        .enumerate()
+        .flat_map(|(k, source)| {
+            source
+                .outputs(&ctx)
+                .into_iter()
+                .map(move |(name, value)| (k, name, value))
+        })
         .collect()
 }
 
@@ -985,5 +1044,25 @@ fn summarize<const NQ: usize, const NU: usize>(
         wall_time_s: wall,
         steps_per_second: stats.accepted as f64 / wall.max(1e-9),
         evaluations_per_second: stats.evaluations as f64 / wall.max(1e-9),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ColumnNames;
+
+    #[test]
+    fn column_names_never_repeat() {
+        let mut names = ColumnNames::new();
+        // A joint angle `phi` against the 3-2-1 angle, twice over.
+        assert_eq!(names.claim("phi_deg", "joint_"), "joint_phi_deg");
+        assert_eq!(names.claim("beta_deg", "joint_"), "beta_deg");
+        assert_eq!(names.claim("joint_phi_deg", "joint_"), "joint_joint_phi_deg");
+        assert_eq!(names.claim("u1", "speed_"), "u1");
+        // Two sources with the same output; a third whose prefixed name is taken as well.
+        assert_eq!(names.claim("error_deg", "load1_"), "error_deg");
+        assert_eq!(names.claim("error_deg", "load2_"), "load2_error_deg");
+        assert_eq!(names.claim("load2_error_deg", "load3_"), "load3_load2_error_deg");
+        assert_eq!(names.claim("error_deg", "load2_"), "load2_error_deg_2");
     }
 }

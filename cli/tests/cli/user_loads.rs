@@ -121,3 +121,25 @@ fn bad_load_entries_name_the_entry_and_the_problem() {
         o.stderr
     );
 }
+
+#[test]
+fn two_sources_of_one_kind_write_distinct_columns() {
+    let dir = scratch("two-pd");
+    let mut v = scenario_json("v1_rigid_az5000_unperturbed");
+    v["duration"] = json!({"revolutions": 0.001});
+    v["environment"]["loads"] = json!([
+        {"kind": "pd_attitude", "kp": 0.01, "kd": 0.3},
+        {"kind": "pd_attitude", "kp": 0.02, "kd": 0.5}
+    ]);
+    let path = write_scenario(&dir, "s", &v);
+    let out = dir.join("out");
+    let o = run(&["run", &path, "--out", out.to_str().unwrap()]);
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    let text = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let unique: std::collections::HashSet<&&str> = header.iter().collect();
+    assert_eq!(unique.len(), header.len(), "{header:?}");
+    for c in ["pointing_error_deg", "load2_pointing_error_deg", "load2_control_torque_x_Nm"] {
+        assert!(header.contains(&c), "{c} in {header:?}");
+    }
+}
