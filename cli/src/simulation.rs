@@ -893,10 +893,7 @@ where
         })
         .collect();
     let mut names = ColumnNames::new();
-    let joint_columns = joints
-        .iter()
-        .map(|j| names.claim(&j.1, "joint_"))
-        .collect();
+    let joint_columns = joints.iter().map(|j| names.claim(&j.1, "joint_")).collect();
     let speed_columns = M::U_NAMES
         .iter()
         .map(|n| names.claim(n, "speed_"))
@@ -1057,12 +1054,18 @@ mod tests {
         // A joint angle `phi` against the 3-2-1 angle, twice over.
         assert_eq!(names.claim("phi_deg", "joint_"), "joint_phi_deg");
         assert_eq!(names.claim("beta_deg", "joint_"), "beta_deg");
-        assert_eq!(names.claim("joint_phi_deg", "joint_"), "joint_joint_phi_deg");
+        assert_eq!(
+            names.claim("joint_phi_deg", "joint_"),
+            "joint_joint_phi_deg"
+        );
         assert_eq!(names.claim("u1", "speed_"), "u1");
         // Two sources with the same output; a third whose prefixed name is taken as well.
         assert_eq!(names.claim("error_deg", "load1_"), "error_deg");
         assert_eq!(names.claim("error_deg", "load2_"), "load2_error_deg");
-        assert_eq!(names.claim("load2_error_deg", "load3_"), "load3_load2_error_deg");
+        assert_eq!(
+            names.claim("load2_error_deg", "load3_"),
+            "load3_load2_error_deg"
+        );
         assert_eq!(names.claim("error_deg", "load2_"), "load2_error_deg_2");
     }
 }

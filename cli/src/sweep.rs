@@ -163,10 +163,20 @@ fn set(doc: &mut Value, path: &str, value: f64) -> Result<(), Error> {
             },
         };
     }
-    *at = serde_json::Number::from_f64(value)
-        .map(Value::Number)
-        .ok_or_else(|| Error::key(path, "not a finite number"))?;
+    *at = json_number(value).ok_or_else(|| Error::key(path, "not a finite number"))?;
     Ok(())
+}
+
+/// `value` as a JSON number: a whole number within f64's exact integers as an integer, so
+/// that whole-number keys (`tolerances.max_steps`, seeds) accept it, any other finite value
+/// as a float (which every real-valued key accepts either way).
+fn json_number(value: f64) -> Option<Value> {
+    const EXACT: f64 = 9_007_199_254_740_992.0; // 2^53
+    if value.fract() == 0.0 && value.abs() <= EXACT {
+        Some(Value::from(value as i64))
+    } else {
+        serde_json::Number::from_f64(value).map(Value::Number)
+    }
 }
 
 impl Sweep {
@@ -356,28 +366,50 @@ pub fn header(sweep: &Sweep) -> String {
     cols.join(",")
 }
 
-/// Runs run `k` and returns its table line (the varied values, `ok` or `error` with the
-/// message, and the summary figures, empty for a failed run) and whether it succeeded. Wall-clock times are not in the
-/// table, so the same run gives the same line wherever and whenever it runs.
-pub fn run_line(registry: &Registry, sweep: &Sweep, k: usize) -> (String, bool) {
+/// How one run of a sweep ended.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Outcome {
+    /// It ran to its end: status `ok`.
+    Finished,
+    /// A guard stopped it early (the `stop` column says why; the figures are of what was
+    /// integrated): status `partial`.
+    Partial,
+    /// It failed (the message is in the `error` column): status `error`.
+    Failed(String),
+}
+
+/// Runs run `k` and returns its table line (the varied values, the status, the error message
+/// of a failed run, and the summary figures, empty for a failed run) and how it ended.
+/// Wall-clock times are not in the table, so the same run gives the same line wherever and
+/// whenever it runs.
+pub fn run_line(registry: &Registry, sweep: &Sweep, k: usize) -> (String, Outcome) {
     let mut cells = vec![k.to_string()];
     cells.extend(sweep.values(k).iter().map(|v| format!("{v:.17e}")));
-    let ok = match sweep
+    let outcome = match sweep
         .scenario(k)
         .and_then(|s| registry.run(&s, &mut |_, _| {}))
     {
         Ok(report) => {
-            cells.extend(["ok".to_string(), String::new()]);
+            let partial = report.summary.partial;
+            cells.extend([
+                if partial { "partial" } else { "ok" }.to_string(),
+                String::new(),
+            ]);
             cells.extend(figures(&report.summary));
-            true
+            if partial {
+                Outcome::Partial
+            } else {
+                Outcome::Finished
+            }
         }
         Err(e) => {
-            cells.extend(["error".to_string(), field(&e.to_string())]);
+            let message = e.to_string();
+            cells.extend(["error".to_string(), field(&message)]);
             cells.extend(FIGURES.map(|_| String::new()));
-            false
+            Outcome::Failed(message)
         }
     };
-    (cells.join(","), ok)
+    (cells.join(","), outcome)
 }
 
 /// The run index at the start of a table line.

@@ -3,7 +3,6 @@
 
 use std::path::PathBuf;
 use std::str::FromStr;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressStyle};
@@ -12,7 +11,7 @@ use rayon::prelude::*;
 use crate::error::Error;
 use crate::output::{stdout, FileTarget};
 use crate::registry::Registry;
-use crate::sweep::{header, merge, run_line, shard, Sweep};
+use crate::sweep::{header, merge, run_line, shard, Outcome, Sweep};
 
 /// Arguments of `kane sweep` (help text and example: `commands/mod.rs`).
 #[derive(clap::Args)]
@@ -122,31 +121,29 @@ pub fn run(registry: &Registry, args: Args) -> Result<(), Error> {
         .expect("valid template")
         .progress_chars("=> "),
     );
-    let failed = AtomicUsize::new(0);
     let started = Instant::now();
-    let lines: Vec<String> = pool.install(|| {
+    let results: Vec<(String, Outcome)> = pool.install(|| {
         runs.par_iter()
             .map(|&k| {
-                let (line, ok) = run_line(registry, &sweep, k);
-                if !ok {
-                    failed.fetch_add(1, Ordering::Relaxed);
-                }
+                let result = run_line(registry, &sweep, k);
                 bar.inc(1);
-                line
+                result
             })
             .collect()
     });
     bar.finish_and_clear();
     let mut table = header(&sweep);
     table.push('\n');
-    for line in &lines {
+    for (line, _) in &results {
         table.push_str(line);
         table.push('\n');
     }
     target.write(table.as_bytes())?;
     let wall = started.elapsed().as_secs_f64();
+    let count = |f: fn(&Outcome) -> bool| results.iter().filter(|r| f(&r.1)).count();
+    let failed = count(|o| matches!(o, Outcome::Failed(_)));
     stdout(&format!(
-        "{} of {} runs{} in {wall:.2} s on {} threads ({:.1} ms per run), {} failed; table in {}\n",
+        "{} of {} runs{} in {wall:.2} s on {} threads ({:.1} ms per run), {} stopped early, {} failed; table in {}\n",
         runs.len(),
         sweep.len(),
         args.shard.map_or(String::new(), |s| format!(
@@ -155,7 +152,20 @@ pub fn run(registry: &Registry, args: Args) -> Result<(), Error> {
         )),
         pool.current_num_threads(),
         1e3 * wall / runs.len().max(1) as f64,
-        failed.load(Ordering::Relaxed),
+        count(|o| *o == Outcome::Partial),
+        failed,
         out.display()
-    ))
+    ))?;
+    // A failing member is a row; a sweep none of whose runs ran (a misspelt path in the grid,
+    // say) is an error, with the table written all the same.
+    match results.first() {
+        Some((_, Outcome::Failed(first))) if failed == results.len() => {
+            Err(Error::Argument(format!(
+                "every one of the {failed} runs failed; run {}: {first} (the table is in {})",
+                runs[0],
+                out.display()
+            )))
+        }
+        _ => Ok(()),
+    }
 }

@@ -92,6 +92,39 @@ fn a_failing_run_is_a_row_with_its_error() {
 }
 
 #[test]
+fn a_run_stopped_by_a_guard_is_partial_and_a_sweep_of_failures_is_an_error() {
+    // A step budget of 5 stops the first run early: `partial`, with the stop and the figures
+    // of what was integrated.
+    let dir = scratch(
+        "partial",
+        r#"{"base": "base.json", "grid": {"tolerances.max_steps": [5, 50000000]}}"#,
+    );
+    let table = path(&dir, "t.csv");
+    let (code, out, err) = kane(&["sweep", &path(&dir, "sweep.json"), "--out", &table]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("1 stopped early, 0 failed"), "{out}");
+    let text = std::fs::read_to_string(&table).unwrap();
+    let rows: Vec<&str> = text.lines().collect();
+    assert!(rows[1].contains(",partial,"), "{}", rows[1]);
+    assert!(rows[1].contains("step budget"), "{}", rows[1]);
+    assert!(rows[2].contains(",ok,"), "{}", rows[2]);
+    // A misspelt parameter fails every run: each is a row, and the sweep exits non-zero.
+    std::fs::write(
+        dir.join("typo.json"),
+        r#"{"base": "base.json", "grid": {"model.params.i4": [1, 2]}}"#,
+    )
+    .unwrap();
+    let (code, _, err) = kane(&["sweep", &path(&dir, "typo.json"), "--out", &table]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("every one of the 2 runs failed"), "{err}");
+    assert!(err.contains("i4"), "{err}");
+    let text = std::fs::read_to_string(&table).unwrap();
+    let failed = text.lines().skip(1).filter(|l| l.contains(",error,"));
+    assert_eq!(failed.count(), 2, "{text}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
 fn bad_sweep_files_name_the_key() {
     for (sweep, want) in [
         (

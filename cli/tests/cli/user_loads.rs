@@ -139,7 +139,11 @@ fn two_sources_of_one_kind_write_distinct_columns() {
     let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
     let unique: std::collections::HashSet<&&str> = header.iter().collect();
     assert_eq!(unique.len(), header.len(), "{header:?}");
-    for c in ["pointing_error_deg", "load2_pointing_error_deg", "load2_control_torque_x_Nm"] {
+    for c in [
+        "pointing_error_deg",
+        "load2_pointing_error_deg",
+        "load2_control_torque_x_Nm",
+    ] {
         assert!(header.contains(&c), "{c} in {header:?}");
     }
 }
