@@ -47,3 +47,6 @@ pub mod validate;
 pub use commands::{main, main_with_loads};
 pub use error::Error;
 pub use registry::{load, model, RegisteredLoad, RegisteredModel, Registry};
+/// The serde_json kane reads scenario files with: a load source's keys arrive as its
+/// `serde_json::Map`, so a user crate needs no serde_json of its own.
+pub use serde_json;

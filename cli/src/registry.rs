@@ -72,7 +72,7 @@ pub struct RegisteredLoad {
 /// }
 ///
 /// fn thruster(
-///     params: &serde_json::Map<String, serde_json::Value>,
+///     params: &kane_cli::serde_json::Map<String, kane_cli::serde_json::Value>,
 ///     info: &ModelInfo,
 /// ) -> Result<Arc<dyn LoadSource>, String> {
 ///     let thrust_n = params
