@@ -14,7 +14,7 @@ use kane_runtime::nalgebra::SVector;
 use kane_runtime::{KaneModel, Loads};
 use serde::{Deserialize, Serialize};
 
-use crate::error::Error;
+use crate::error::{parse_json, Error};
 use crate::registry::Registry;
 use crate::validate::{check_state, configure, finite, nonnegative, unit_euler_parameters, vector};
 
@@ -235,12 +235,7 @@ pub fn derivative(registry: &Registry, request: &Request) -> Result<Response, Er
 
 /// Parses a JSON request and evaluates it.
 pub fn derivative_json(registry: &Registry, input: &str) -> Result<String, Error> {
-    // A UTF-8 byte-order mark (some editors write one) is not part of the JSON.
-    let input = input.strip_prefix('\u{feff}').unwrap_or(input);
-    let request: Request = serde_json::from_str(input).map_err(|e| Error::Json {
-        what: "request is not valid JSON for `kane derivative`".into(),
-        message: e.to_string(),
-    })?;
+    let request: Request = parse_json(input, "request is not valid JSON for `kane derivative`")?;
     let response = derivative(registry, &request)?;
     Ok(serde_json::to_string(&response).expect("a response serialises"))
 }

@@ -147,6 +147,29 @@ pub enum Error {
 /// Exit status of a run that ended early by a guard, with its partial results written.
 pub const INCOMPLETE_STATUS: u8 = 3;
 
+/// Parses `text` (a leading UTF-8 byte-order mark, which some editors write, ignored) as a
+/// `T`; a type error names the key path (`key `initial.joints.hinge_deg`: ...`), `what` names
+/// the input (`scenario file`).
+pub fn parse_json<T: serde::de::DeserializeOwned>(text: &str, what: &str) -> Result<T, Error> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let json = |message: String| Error::Json {
+        what: what.into(),
+        message,
+    };
+    let mut de = serde_json::Deserializer::from_str(text);
+    let value = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        json(if path == "." {
+            inner.to_string()
+        } else {
+            format!("key `{path}`: {inner}")
+        })
+    })?;
+    de.end().map_err(|e| json(e.to_string()))?;
+    Ok(value)
+}
+
 impl Error {
     /// The exit status of this error: 0 for a closed standard output, 130 for an interrupt,
     /// 3 for an incomplete run, 1 otherwise.

@@ -20,7 +20,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::Error;
+use crate::error::{parse_json, Error};
 
 /// A scenario file: the spacecraft, its reference orbit, the initial state, the environment,
 /// how long to fly and what to write.
@@ -155,7 +155,10 @@ pub struct InitialSpec {
 /// The value of an `initial.joints` key: a number (a revolute or prismatic joint's coordinate
 /// or speed) or a list (a spherical joint's orientation or rates).
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
-#[serde(untagged)]
+#[serde(
+    untagged,
+    expecting = "a number, or a list of numbers for a spherical joint"
+)]
 pub enum JointValue {
     /// One coordinate or speed.
     Number(f64),
@@ -422,26 +425,7 @@ impl Default for BoxSpec {
 impl Scenario {
     /// Parses a scenario; a type error names the key path (`initial.joint.rate_rad_s: ...`).
     pub fn from_json(text: &str) -> Result<Scenario, Error> {
-        // A UTF-8 byte-order mark (some editors write one) is not part of the JSON.
-        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-        let mut de = serde_json::Deserializer::from_str(text);
-        let s = serde_path_to_error::deserialize(&mut de).map_err(|e| {
-            let path = e.path().to_string();
-            let inner = e.into_inner();
-            Error::Json {
-                what: "scenario file".into(),
-                message: if path == "." {
-                    inner.to_string()
-                } else {
-                    format!("key `{path}`: {inner}")
-                },
-            }
-        })?;
-        de.end().map_err(|e| Error::Json {
-            what: "scenario file".into(),
-            message: e.to_string(),
-        })?;
-        Ok(s)
+        parse_json(text, "scenario file")
     }
 
     /// The scenario as pretty-printed JSON (what `from_json` reads back).

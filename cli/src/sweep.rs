@@ -26,7 +26,7 @@ use std::path::Path;
 use serde::Deserialize;
 use serde_json::Value;
 
-use crate::error::Error;
+use crate::error::{parse_json, Error};
 use crate::registry::Registry;
 use crate::scenario::Scenario;
 use crate::simulation::Summary;
@@ -188,10 +188,7 @@ impl Sweep {
                 source,
             })
         };
-        let spec: SweepSpec = serde_json::from_str(&read(path)?).map_err(|e| Error::Json {
-            what: format!("sweep file {}", path.display()),
-            message: e.to_string(),
-        })?;
+        let spec: SweepSpec = parse_json(&read(path)?, &format!("sweep file {}", path.display()))?;
         let base_path = path.parent().unwrap_or(Path::new(".")).join(&spec.base);
         let base_text = read(&base_path)?;
         Scenario::from_json(&base_text).map_err(|e| e.in_file(&base_path))?;

@@ -105,6 +105,10 @@ fn rejects_every_malformed_request_with_a_clear_message() {
         ),
         (edit("\"s1\": 0", "\"s1\": \"zero\""), "not valid JSON"),
         (
+            edit("\"t\": 1000.0", "\"t\": \"0\""),
+            "key `t`: invalid type: string",
+        ),
+        (
             edit("\"model\": \"two_body\",", ""),
             "missing field `model`",
         ),

@@ -140,6 +140,10 @@ fn bad_sweep_files_name_the_key() {
             "model.kind.x",
         ),
         (r#"{"base": "base.json", "gird": {}}"#, "gird"),
+        (
+            r#"{"base": "base.json", "grid": {"model.params.m": 0.5}}"#,
+            "key `grid.model.params.m`: invalid type",
+        ),
         (r#"{"base": "nothere.json"}"#, "nothere.json"),
         (
             r#"{"base": "base.json", "random": {"samples": 1, "seed": 1, "values": {"model.params.m": {"normal": [1, -1]}}}}"#,

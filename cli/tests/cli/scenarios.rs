@@ -150,6 +150,10 @@ fn bad_scenario_files_name_the_key() {
             "initial.joints.spin_rad_s",
         ),
         (
+            edit("\"u4_rad_s\": 0.1", "\"u4_rad_s\": \"0.1\""),
+            "key `initial.joints.u4_rad_s`: a number, or a list of numbers",
+        ),
+        (
             edit(
                 "\"model\"",
                 "\"stop\": {\"rectify_above_km\": -2}, \"model\"",
