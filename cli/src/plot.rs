@@ -268,13 +268,25 @@ fn padded((lo, hi): (f64, f64), pad: f64) -> (f64, f64) {
     }
 }
 
-/// Tick labels with as many decimals as the span of the axis needs, and no "-0".
+/// Tick labels with as many digits as the span of the axis needs, and no "-0": fixed-point
+/// while that takes at most four decimals and the values stay below 1e6, otherwise in
+/// scientific notation (an axis of |delta| from 1e-13 to 1e-10 km reads 2.0e-11, not
+/// 0.000000000020).
 fn tick_label(lo: f64, hi: f64) -> impl Fn(&f64) -> String {
     let span = (hi - lo).abs().max(f64::MIN_POSITIVE);
-    let decimals = (1.0 - span.log10().floor()).clamp(0.0, 12.0) as usize;
+    let magnitude = lo.abs().max(hi.abs()).max(f64::MIN_POSITIVE);
+    let decimals = 1.0 - span.log10().floor();
+    let scientific = decimals > 4.0 || magnitude >= 1e6;
+    let decimals = decimals.clamp(0.0, 12.0) as usize;
+    let mantissa_digits =
+        (magnitude.log10().floor() - span.log10().floor() + 1.0).clamp(0.0, 12.0) as usize;
     move |v: &f64| {
         let v = if v.abs() < 1e-9 * span { 0.0 } else { *v };
-        format!("{v:.decimals$}")
+        match (scientific, v == 0.0) {
+            (true, true) => "0".to_string(),
+            (true, false) => format!("{v:.mantissa_digits$e}"),
+            (false, _) => format!("{v:.decimals$}"),
+        }
     }
 }
 
@@ -912,6 +924,23 @@ pub fn plot_projections(path: &Path, title: &str, tracks: &[Track]) -> Result<()
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn tick_labels_switch_to_scientific_for_tiny_and_huge_axes() {
+        let degrees = tick_label(-30.0, 45.0);
+        assert_eq!(
+            (degrees(&-20.0), degrees(&-1e-12)),
+            ("-20".into(), "0".into())
+        );
+        assert_eq!(tick_label(0.0, 0.02)(&0.015), "0.015");
+        // |delta| of a run that stays put: 1e-13 .. 1e-10 km.
+        let tiny = tick_label(1e-13, 1e-10);
+        assert_eq!((tiny(&2e-11), tiny(&0.0)), ("2.00e-11".into(), "0".into()));
+        // A small span far from zero keeps the digits that tell the ticks apart.
+        assert_eq!(tick_label(384_400.0, 384_400.5)(&384_400.25), "384400.25");
+        assert_eq!(tick_label(3.844e8, 3.844e8 + 50.0)(&384_400_025.0), "3.84400025e8");
+        assert_eq!(tick_label(0.0, 4.0e8)(&1.0e8), "1.0e8");
+    }
 
     #[test]
     fn stroke_pieces_merge_pixels_and_dash_along_the_line() {

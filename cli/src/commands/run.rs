@@ -122,13 +122,13 @@ pub fn run(registry: &Registry, args: Args) -> Result<(), Error> {
     outcome(&report, &label, &args.out)?;
     let sm = &report.summary;
     stdout(&format!(
-        "{label}: {} in {:.2} s wall ({} steps, {} rejected, {:.0} steps/s); max |delta| {:.3} km; results in {}\n",
+        "{label}: {} in {:.2} s wall ({} steps, {} rejected, {:.0} steps/s); max |delta| {} km; results in {}\n",
         sm.stop,
         sm.wall_time_s,
         sm.accepted_steps,
         sm.rejected_steps,
         sm.steps_per_second,
-        sm.max_delta_km,
+        kane_runtime::display::rounded(sm.max_delta_km),
         args.out.display()
     ))
 }
