@@ -938,7 +938,10 @@ mod tests {
         assert_eq!((tiny(&2e-11), tiny(&0.0)), ("2.00e-11".into(), "0".into()));
         // A small span far from zero keeps the digits that tell the ticks apart.
         assert_eq!(tick_label(384_400.0, 384_400.5)(&384_400.25), "384400.25");
-        assert_eq!(tick_label(3.844e8, 3.844e8 + 50.0)(&384_400_025.0), "3.84400025e8");
+        assert_eq!(
+            tick_label(3.844e8, 3.844e8 + 50.0)(&384_400_025.0),
+            "3.84400025e8"
+        );
         assert_eq!(tick_label(0.0, 4.0e8)(&1.0e8), "1.0e8");
     }
 

@@ -28,9 +28,9 @@ pub struct Args {
     /// Run only shard I of N (1-based): runs k with k mod N = I - 1.
     #[arg(long, value_name = "I/N")]
     pub shard: Option<Shard>,
-    /// Worker threads (default: one per core).
-    #[arg(long)]
-    pub jobs: Option<usize>,
+    /// Worker threads, at least 1 (default: one per core).
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
+    pub jobs: Option<u16>,
 }
 
 /// `kane sweep merge`.
@@ -110,7 +110,7 @@ pub fn run(registry: &Registry, args: Args) -> Result<(), Error> {
         None => (0..sweep.len()).collect(),
     };
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.jobs.unwrap_or(0))
+        .num_threads(args.jobs.map_or(0, usize::from))
         .build()
         .map_err(|e| Error::Argument(format!("cannot start the worker threads: {e}")))?;
     let bar = ProgressBar::new(runs.len() as u64);
