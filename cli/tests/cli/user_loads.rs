@@ -116,7 +116,7 @@ fn bad_load_entries_name_the_entry_and_the_problem() {
     let path = write_scenario(&dir, "rigid", &v);
     let o = run(&["run", &path, "--out", dir.join("rigid").to_str().unwrap()]);
     assert!(
-        o.error_line().contains("no body on a revolute joint"),
+        o.error_line().contains("has no reaction wheel"),
         "{}",
         o.stderr
     );

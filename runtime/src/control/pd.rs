@@ -144,8 +144,9 @@ struct Wheel {
     input: usize,
 }
 
-/// The PD law realised by reaction wheels: every body on a revolute joint of the root is a
-/// wheel about its joint axis, and the joint's `actuator` is its motor; each motor torques its
+/// The PD law realised by reaction wheels: every body on a revolute joint of the root with an
+/// `actuator` is a wheel about its joint axis, the actuator its motor (revolute joints without
+/// one, a hinged panel say, are not wheels and are left to their own laws); each motor torques its
 /// wheel by m_k = -T . a_k about the axis (the generated equations apply the reaction -m_k a_k
 /// to the root), so the root receives T projected on the wheel axes (all of T for three wheels
 /// along the root's axes) and the total angular momentum is unchanged (the motor torques are
@@ -158,13 +159,18 @@ pub struct WheelPd {
 }
 
 impl WheelPd {
-    /// The wheels of `info`: its root's revolute children, each joint with an actuator input.
+    /// The wheels of `info`: its root's revolute children whose joints have an actuator input.
     pub fn new(info: &ModelInfo, law: PdLaw) -> Result<WheelPd, String> {
         let root = info
             .root
             .ok_or_else(|| format!("model `{}` has no floating root to control", info.name))?;
         let mut wheels: Vec<Wheel> = Vec::new();
-        for j in info.joints.iter().filter(|j| j.parent == root.body) {
+        let driven = info
+            .joints
+            .iter()
+            .filter(|j| j.parent == root.body)
+            .filter_map(|j| Some((j, j.actuator?)));
+        for (j, input) in driven {
             match j.kind {
                 JointType::Revolute {
                     axis: JointAxis::Frame(axis),
@@ -172,13 +178,7 @@ impl WheelPd {
                     body: j.child,
                     name: info.body_names[j.child],
                     axis: axis - 1,
-                    input: j.actuator.ok_or_else(|| {
-                        format!(
-                            "the joint of wheel `{}` of model `{}` has no motor: declare \
-                             `actuator = <name>` on it",
-                            info.body_names[j.child], info.name
-                        )
-                    })?,
+                    input,
                 }),
                 JointType::Revolute { .. } => {
                     return Err(format!(
@@ -192,11 +192,17 @@ impl WheelPd {
         }
         if wheels.is_empty() {
             return Err(format!(
-                "model `{}` has no body on a revolute joint of its root to use as a wheel",
+                "model `{}` has no reaction wheel: a body on a revolute joint of its root whose \
+                 joint declares `actuator = <name>` (its motor)",
                 info.name
             ));
         }
         Ok(WheelPd { law, wheels })
+    }
+
+    /// The wheels' body names, in joint order.
+    pub fn wheel_names(&self) -> impl Iterator<Item = &'static str> + '_ {
+        self.wheels.iter().map(|w| w.name)
     }
 
     /// Motor torque of each wheel (N m about its axis) at `q`, `u`.

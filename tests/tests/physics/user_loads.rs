@@ -281,20 +281,22 @@ fn controllers_check_what_they_are_given() {
     let law = PdLaw::new(&info, 1.0, 1.0, IDENTITY, Vector3::zeros()).unwrap();
     // A rigid body has no wheels.
     let e = WheelPd::new(&info, law).unwrap_err();
-    assert!(e.contains("no body on a revolute joint"), "{e}");
+    assert!(e.contains("has no reaction wheel"), "{e}");
     // A wheel on a tilted axis is not about the root's axes: an error, not a wrong torque.
-    let tilted = ModelInfo::of::<TiltedWheel, 8, 7, 2, 0>();
+    let tilted = ModelInfo::of::<TiltedWheel, 8, 7, 2, 1>();
     let law = PdLaw::new(&tilted, 1.0, 1.0, IDENTITY, Vector3::zeros()).unwrap();
     let e = WheelPd::new(&tilted, law).unwrap_err();
     assert!(e.contains("wheel `W` of model `TiltedWheel`"), "{e}");
-    // A wheel whose joint declares no actuator has no motor to drive it.
+    // A revolute joint without an actuator is no wheel: two_body's rotor is not driven...
     let two_body = ModelInfo::of::<TwoBody, 8, 7, 2, 0>();
     let law = PdLaw::new(&two_body, 1.0, 1.0, IDENTITY, Vector3::zeros()).unwrap();
     let e = WheelPd::new(&two_body, law).unwrap_err();
-    assert!(
-        e.contains("wheel `R` of model `TwoBody` has no motor"),
-        "{e}"
-    );
+    assert!(e.contains("model `TwoBody` has no reaction wheel"), "{e}");
+    // ...and a hinged panel beside a motor-driven wheel is left alone.
+    let panel = ModelInfo::of::<PanelAndWheel, 9, 8, 3, 1>();
+    let law = PdLaw::new(&panel, 1.0, 1.0, IDENTITY, Vector3::zeros()).unwrap();
+    let wheels = WheelPd::new(&panel, law).unwrap();
+    assert_eq!(wheels.wheel_names().collect::<Vec<_>>(), ["W"]);
     let wheels = ModelInfo::of::<ReactionWheels, 10, 9, 4, 3>();
     assert_eq!(wheels.actuator("m2"), Ok(1));
     let e = wheels.actuator("m4").unwrap_err();
@@ -371,9 +373,25 @@ fn a_motor_torque_accelerates_wheel_and_bus_by_the_torque_over_their_inertias() 
     body(B, mass = 100.0, inertia = diag(10.0, 12.0, 14.0)),
     body(W, mass = 2.0, inertia = diag(0.1, 0.05, 0.05)),
     joint(revolute(B -> W, axis = 1, angle = a, speed = w, frame = rotate(3, deg(30)),
-        at = [0.0, 0.0, 0.0], to_child = [0.0, 0.0, 0.0])),
+        actuator = m, at = [0.0, 0.0, 0.0], to_child = [0.0, 0.0, 0.0])),
 )]
 struct TiltedWheel {
+    omega: f64,
+}
+
+/// A bus with a spring-held hinged panel (no motor) and one motor-driven wheel.
+#[kane_runtime::kane_model(
+    reference = rotating(axis = 3, rate = omega),
+    root = floating(B, orientation = euler_parameters, angular = [u1, u2, u3], linear = [u5, u6, u7]),
+    body(B, mass = 100.0, inertia = diag(10.0, 12.0, 14.0)),
+    body(P, mass = 5.0, inertia = diag(0.5, 0.1, 0.5)),
+    body(W, mass = 2.0, inertia = diag(0.05, 0.05, 0.1)),
+    joint(revolute(B -> P, axis = 1, angle = h, speed = wh, spring = 2.0, damper = 0.5,
+        at = [0.0, 0.8, 0.0], to_child = [0.0, 0.5, 0.0])),
+    joint(revolute(B -> W, axis = 3, angle = a, speed = w, actuator = m,
+        at = [0.0, 0.0, 0.0], to_child = [0.0, 0.0, 0.0])),
+)]
+struct PanelAndWheel {
     omega: f64,
 }
 
