@@ -55,6 +55,14 @@ pub enum Error {
         /// Every parameter the input must give.
         expected: String,
     },
+    /// The frame-rate parameter given as a parameter: kane sets it from the reference.
+    #[error("`{key}` of model `{model}` is the rotation rate of its reference frame, which kane sets from the reference orbit; remove it from the parameters")]
+    RateParameter {
+        /// The model's registered name.
+        model: String,
+        /// The rate parameter.
+        key: String,
+    },
     /// A body with a mass that is not positive.
     #[error("mass of body {body} must be positive, found {} kg", rounded(*.value))]
     Mass {

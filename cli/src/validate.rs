@@ -151,6 +151,12 @@ where
     let keys = parameter_keys::<M, NQ, NU, NB, NA>();
     let expected = keys.join(", ");
     if let Some(key) = params.keys().find(|k| !keys.contains(&k.as_str())) {
+        if M::PARAMETERS.contains(&key.as_str()) {
+            return Err(Error::RateParameter {
+                model: name.into(),
+                key: key.clone(),
+            });
+        }
         return Err(Error::UnknownParameter {
             model: name.into(),
             key: key.clone(),

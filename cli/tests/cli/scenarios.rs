@@ -113,6 +113,10 @@ fn bad_scenario_files_name_the_key() {
         ),
         (edit("\"m_b\": 100.0", "\"m_b\": -1.0"), "model.params"),
         (edit("\"j3\": 5", "\"j3\": 5, \"j4\": 5"), "j4"),
+        (
+            edit("\"j3\": 5", "\"j3\": 5, \"omega\": 2.66e-6"),
+            "`omega` of model `two_body` is the rotation rate of its reference frame",
+        ),
         (edit("\"az_km\": 5000", "\"az_km\": -5"), "reference.az_km"),
         (
             edit("\"az_km\": 5000", "\"az_km\": 5000000"),
