@@ -9,7 +9,7 @@ use crate::control::ControlPaths;
 use crate::plot::{
     plot_orbit_projections, plot_projections, plot_series, plot_stacked, Mark, Series, Track,
 };
-use crate::simulation::Report;
+use crate::simulation::{Report, Row, Trajectory};
 use kane_runtime::control::DesignModel;
 
 /// The quantities of one run that the figures draw.
@@ -127,29 +127,51 @@ pub fn figures(curves: &[Curves], dashed: &[bool], out: &Path, title: &str) -> R
     .map_err(Error::from)
 }
 
-/// The figures of one `kane run` (with `control.png` for a controlled run and `loads.png` for
-/// one with user load sources).
+/// The figures of one `kane run` (with `joints.png` for a model with joints, `loads.png` for
+/// a run with user load sources and `control.png` for a controlled run).
 pub fn run_figures(report: &Report, out: &Path, title: &str) -> Result<(), Error> {
     let curves = Curves::from_report(report, title);
     figures(std::slice::from_ref(&curves), &[false], out, title)?;
-    load_figure(report, &curves, &out.join("loads.png"), title)?;
+    let t = &report.trajectory;
+    column_figure(
+        t,
+        &curves,
+        &t.joint_columns,
+        |r, k| r.joints[k],
+        &out.join("joints.png"),
+        &format!("{title}: joint coordinates"),
+    )?;
+    column_figure(
+        t,
+        &curves,
+        &t.load_columns,
+        |r, k| r.loads[k],
+        &out.join("loads.png"),
+        &format!("{title}: user load sources"),
+    )?;
     if let Some(control) = &report.control {
         control_figure(report, &control.paths, &out.join("control.png"), title)?;
     }
     Ok(())
 }
 
-/// The user load sources' outputs over the run, one panel per column (none without sources).
-fn load_figure(report: &Report, curves: &Curves, path: &Path, title: &str) -> Result<(), Error> {
-    let t = &report.trajectory;
-    if t.load_columns.is_empty() {
+/// Columns of the trajectory table over the run, one panel per column named in `names`
+/// (`value(row, k)` the k-th); no file when there are none.
+fn column_figure(
+    t: &Trajectory,
+    curves: &Curves,
+    names: &[String],
+    value: impl Fn(&Row, usize) -> f64,
+    path: &Path,
+    title: &str,
+) -> Result<(), Error> {
+    if names.is_empty() {
         return Ok(());
     }
-    let columns: Vec<Vec<f64>> = (0..t.load_columns.len())
-        .map(|k| t.series(|r| r.loads[k]))
+    let columns: Vec<Vec<f64>> = (0..names.len())
+        .map(|k| t.series(|r| value(r, k)))
         .collect();
-    let panels: Vec<(&str, Vec<Series>)> = t
-        .load_columns
+    let panels: Vec<(&str, Vec<Series>)> = names
         .iter()
         .zip(&columns)
         .map(|(name, y)| {
@@ -164,13 +186,7 @@ fn load_figure(report: &Report, curves: &Curves, path: &Path, title: &str) -> Re
             )
         })
         .collect();
-    plot_stacked(
-        path,
-        &format!("{title}: user load sources"),
-        curves.x_label,
-        &panels,
-    )
-    .map_err(Error::from)
+    plot_stacked(path, title, curves.x_label, &panels).map_err(Error::from)
 }
 
 /// Figs. 25-27 in one: the reference (blue), the start (red dot), the target (black dot), the

@@ -58,7 +58,15 @@ fn run_writes_table_summary_and_plots() {
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["stop"], "finished");
     assert!(summary["accepted_steps"].as_u64().unwrap() > 0);
-    for png in ["angles_321.png", "angles_323.png", "delta.png", "orbit.png"] {
+    // joints.png for the rotor angle beta; no loads.png without user load sources.
+    assert!(!out.join("loads.png").exists());
+    for png in [
+        "angles_321.png",
+        "angles_323.png",
+        "delta.png",
+        "orbit.png",
+        "joints.png",
+    ] {
         assert!(
             std::fs::metadata(out.join(png)).unwrap().len() > 10_000,
             "{png}"
