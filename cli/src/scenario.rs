@@ -75,7 +75,12 @@ pub struct ModelSpec {
 
 /// The reference orbit.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+#[serde(
+    tag = "kind",
+    rename_all = "snake_case",
+    deny_unknown_fields,
+    try_from = "ReferenceFields"
+)]
 pub enum ReferenceSpec {
     /// A halo orbit by libration point, branch and Az (km).
     Halo {
@@ -109,6 +114,79 @@ pub enum ReferenceSpec {
         #[serde(default)]
         period: Option<f64>,
     },
+}
+
+/// `reference` as read: every field of every kind, so that a value of the wrong type is
+/// reported at its own key (`reference.az_km`), which serde cannot do inside an enum chosen by
+/// a tag; [`ReferenceSpec`]'s conversion then checks that the kind has its fields and no others.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ReferenceFields {
+    kind: ReferenceKind,
+    point: Option<String>,
+    branch: Option<String>,
+    az_km: Option<f64>,
+    ay_km: Option<f64>,
+    ac: Option<f64>,
+    state: Option<Vec<f64>>,
+    period: Option<f64>,
+}
+
+/// The kinds of reference.
+#[derive(Clone, Copy, Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum ReferenceKind {
+    Halo,
+    Lyapunov,
+    Sail,
+    State,
+}
+
+impl TryFrom<ReferenceFields> for ReferenceSpec {
+    type Error = String;
+    fn try_from(f: ReferenceFields) -> Result<ReferenceSpec, String> {
+        let (kind, allowed): (&str, &[&str]) = match f.kind {
+            ReferenceKind::Halo => ("halo", &["point", "branch", "az_km"]),
+            ReferenceKind::Lyapunov => ("lyapunov", &["point", "ay_km"]),
+            ReferenceKind::Sail => ("sail", &["point", "ac"]),
+            ReferenceKind::State => ("state", &["state", "period"]),
+        };
+        let given = [
+            ("point", f.point.is_some()),
+            ("branch", f.branch.is_some()),
+            ("az_km", f.az_km.is_some()),
+            ("ay_km", f.ay_km.is_some()),
+            ("ac", f.ac.is_some()),
+            ("state", f.state.is_some()),
+            ("period", f.period.is_some()),
+        ];
+        if let Some((key, _)) = given.iter().find(|(k, g)| *g && !allowed.contains(k)) {
+            return Err(format!(
+                "`{key}` is not a key of a {kind} reference (its keys: {})",
+                allowed.join(", ")
+            ));
+        }
+        let missing = |key: &str| format!("a {kind} reference needs `{key}`");
+        Ok(match f.kind {
+            ReferenceKind::Halo => ReferenceSpec::Halo {
+                point: f.point.ok_or_else(|| missing("point"))?,
+                branch: f.branch.ok_or_else(|| missing("branch"))?,
+                az_km: f.az_km.ok_or_else(|| missing("az_km"))?,
+            },
+            ReferenceKind::Lyapunov => ReferenceSpec::Lyapunov {
+                point: f.point.ok_or_else(|| missing("point"))?,
+                ay_km: f.ay_km.ok_or_else(|| missing("ay_km"))?,
+            },
+            ReferenceKind::Sail => ReferenceSpec::Sail {
+                point: f.point.ok_or_else(|| missing("point"))?,
+                ac: f.ac.ok_or_else(|| missing("ac"))?,
+            },
+            ReferenceKind::State => ReferenceSpec::State {
+                state: f.state.ok_or_else(|| missing("state"))?,
+                period: f.period,
+            },
+        })
+    }
 }
 
 /// How the reference state is obtained during a run.

@@ -119,6 +119,21 @@ fn bad_scenario_files_name_the_key() {
         ),
         (edit("\"az_km\": 5000", "\"az_km\": -5"), "reference.az_km"),
         (
+            edit("\"az_km\": 5000", "\"az_km\": \"5000\""),
+            "key `reference.az_km`: invalid type: string",
+        ),
+        (
+            edit("\"az_km\": 5000", "\"az_km\": 5000, \"ay_km\": 1"),
+            "`ay_km` is not a key of a halo reference (its keys: point, branch, az_km)",
+        ),
+        (
+            edit(
+                "\"branch\": \"northern\",\n    \"az_km\": 5000",
+                "\"branch\": \"northern\"",
+            ),
+            "a halo reference needs `az_km`",
+        ),
+        (
             edit("\"az_km\": 5000", "\"az_km\": 5000000"),
             "reference.az_km",
         ),
