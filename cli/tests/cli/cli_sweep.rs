@@ -29,6 +29,15 @@ fn path(dir: &Path, name: &str) -> String {
     dir.join(name).display().to_string()
 }
 
+/// Runs `sweep` in a scratch folder: the folder, exit code, stdout, stderr and the table.
+fn sweep_table(name: &str, sweep: &str) -> (PathBuf, i32, String, String, String) {
+    let dir = scratch(name, sweep);
+    let table = path(&dir, "t.csv");
+    let (code, out, err) = kane(&["sweep", &path(&dir, "sweep.json"), "--out", &table]);
+    let text = std::fs::read_to_string(&table).unwrap_or_default();
+    (dir, code, out, err, text)
+}
+
 #[test]
 fn shards_merged_equal_the_unsharded_table_byte_for_byte() {
     let dir = scratch(
@@ -72,15 +81,12 @@ fn shards_merged_equal_the_unsharded_table_byte_for_byte() {
 #[test]
 fn a_failing_run_is_a_row_with_its_error() {
     // Az = 200 000 km is beyond the halo family: that run fails, the others do not.
-    let dir = scratch(
+    let (dir, code, out, err, text) = sweep_table(
         "failing",
         r#"{"base": "base.json", "grid": {"reference.az_km": [5000, 200000]}}"#,
     );
-    let table = path(&dir, "t.csv");
-    let (code, out, err) = kane(&["sweep", &path(&dir, "sweep.json"), "--out", &table]);
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("1 failed"), "{out}");
-    let text = std::fs::read_to_string(&table).unwrap();
     let rows: Vec<&str> = text.lines().collect();
     assert!(rows[1].contains(",ok,"), "{}", rows[1]);
     assert!(
@@ -95,15 +101,12 @@ fn a_failing_run_is_a_row_with_its_error() {
 fn a_run_stopped_by_a_guard_is_partial_and_a_sweep_of_failures_is_an_error() {
     // A step budget of 5 stops the first run early: `partial`, with the stop and the figures
     // of what was integrated.
-    let dir = scratch(
+    let (dir, code, out, err, text) = sweep_table(
         "partial",
         r#"{"base": "base.json", "grid": {"tolerances.max_steps": [5, 50000000]}}"#,
     );
-    let table = path(&dir, "t.csv");
-    let (code, out, err) = kane(&["sweep", &path(&dir, "sweep.json"), "--out", &table]);
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("1 stopped early, 0 failed"), "{out}");
-    let text = std::fs::read_to_string(&table).unwrap();
     let rows: Vec<&str> = text.lines().collect();
     assert!(rows[1].contains(",partial,"), "{}", rows[1]);
     assert!(rows[1].contains("step budget"), "{}", rows[1]);
@@ -114,6 +117,7 @@ fn a_run_stopped_by_a_guard_is_partial_and_a_sweep_of_failures_is_an_error() {
         r#"{"base": "base.json", "grid": {"model.params.i4": [1, 2]}}"#,
     )
     .unwrap();
+    let table = path(&dir, "t.csv");
     let (code, _, err) = kane(&["sweep", &path(&dir, "typo.json"), "--out", &table]);
     assert_eq!(code, 1, "{err}");
     assert!(err.contains("every one of the 2 runs failed"), "{err}");
