@@ -1,5 +1,5 @@
 //! A scenario's `initial.joints`: every joint's coordinates and speeds by key, with units, and
-//! the joint columns of the trajectory table.
+//! the joint and speed columns of the trajectory table.
 //!
 //! | joint | keys |
 //! |---|---|
@@ -162,6 +162,39 @@ where
                 .map(|k| (k, M::Q_NAMES[k].to_string(), 1.0))
                 .collect(),
             _ => vec![(q, format!("{}_m", M::Q_NAMES[q]), 1.0)],
+        })
+        .collect()
+}
+
+/// The speed columns of the trajectory table: every generalized speed under its name and unit,
+/// as `initial.joints` names the joints' speeds: `<speed>_rad_s` for the root's angular speeds
+/// and revolute and spherical joints, `<speed>_m_s` for the root's linear speeds and prismatic
+/// joints (values in SI).
+pub fn speed_columns<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize>(
+) -> Vec<String>
+where
+    M: KaneModel<NQ, NU, NB, NA>,
+{
+    let mut units = [""; NU];
+    if let Some(root) = M::FLOATING_ROOT {
+        root.angular.iter().for_each(|&k| units[k] = "rad_s");
+        root.linear.iter().for_each(|&k| units[k] = "m_s");
+    }
+    for j in M::JOINTS {
+        let Some(u) = j.speed else { continue };
+        match j.kind {
+            JointType::Revolute { .. } => units[u] = "rad_s",
+            JointType::Prismatic { .. } => units[u] = "m_s",
+            JointType::Spherical => units[u..u + 3].fill("rad_s"),
+            JointType::Weld => {}
+        }
+    }
+    M::U_NAMES
+        .iter()
+        .zip(units)
+        .map(|(name, unit)| match unit {
+            "" => name.to_string(),
+            unit => format!("{name}_{unit}"),
         })
         .collect()
 }

@@ -25,7 +25,7 @@ use kane_runtime::{FloatingRoot, KaneModel};
 use serde::Serialize;
 
 use crate::error::Error;
-use crate::joints::{joint_columns, joint_state};
+use crate::joints::{joint_columns, joint_state, speed_columns};
 use crate::registry::{Progress, RegisteredLoad};
 use crate::scenario::{OrientationSpec, ReferenceMode, ReferenceSpec, Scenario};
 use crate::validate::{
@@ -365,7 +365,7 @@ impl ColumnNames {
 pub struct Trajectory {
     /// Joint coordinate columns with their unit (`beta_deg`, `x_m`).
     pub joint_columns: Vec<String>,
-    /// Generalized speed columns (the model's names).
+    /// Generalized speed columns (the model's names with their unit: `u4_rad_s`, `v1_m_s`).
     pub speed_columns: Vec<String>,
     /// The user load sources' output columns (e.g. `pointing_error_deg`), last in the table.
     pub load_columns: Vec<String>,
@@ -894,7 +894,7 @@ where
         .collect();
     let mut names = ColumnNames::new();
     let joint_columns = joints.iter().map(|j| names.claim(&j.1, "joint_")).collect();
-    let speed_columns = M::U_NAMES
+    let speed_columns = speed_columns::<M, NQ, NU, NB, NA>()
         .iter()
         .map(|n| names.claim(n, "speed_"))
         .collect();
@@ -1058,7 +1058,7 @@ mod tests {
             names.claim("joint_phi_deg", "joint_"),
             "joint_joint_phi_deg"
         );
-        assert_eq!(names.claim("u1", "speed_"), "u1");
+        assert_eq!(names.claim("u1_rad_s", "speed_"), "u1_rad_s");
         // Two sources with the same output; a third whose prefixed name is taken as well.
         assert_eq!(names.claim("error_deg", "load1_"), "error_deg");
         assert_eq!(names.claim("error_deg", "load2_"), "load2_error_deg");

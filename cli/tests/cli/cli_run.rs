@@ -40,7 +40,9 @@ fn run_writes_table_summary_and_plots() {
         "zeta_deg",
         "beta_deg",
         "delta_km",
-        "u4",
+        "u4_rad_s",
+        "u1_rad_s",
+        "u5_m_s",
         "euler_norm_error",
         "coupled_jacobi_relative_drift",
     ] {

@@ -26,7 +26,11 @@ fn a_gimballed_payload_flies_from_its_scenario_file() {
         "{}",
         rows[0][col("f4")]
     );
-    for (speed, want) in [("x1", 0.001), ("x2", -0.002), ("x3", 0.01)] {
+    for (speed, want) in [
+        ("x1_rad_s", 0.001),
+        ("x2_rad_s", -0.002),
+        ("x3_rad_s", 0.01),
+    ] {
         assert!((rows[0][col(speed)] - want).abs() < 1e-15, "{speed}");
     }
     // The joint's Euler parameters stay unit (the constraint is not enforced: integration
