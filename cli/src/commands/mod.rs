@@ -43,7 +43,7 @@ enum Command {
     Run(run::Args),
     /// Run many variations of one scenario on every core into one table (or merge shards).
     #[command(
-        after_help = "The sweep file names a base scenario, a grid and a random sample over any scenario values\n(README, section 'Sweeps'). The table has one row per run: the varied values, ok or error, the\nsummary figures.\n\nExamples:\n  kane sweep sweeps/v2_rods_spin.json --out sweep.csv\n  kane sweep sweeps/v2_rods_spin.json --out shard_3.csv --shard 3/8\n  kane sweep merge shard_*.csv --out sweep.csv"
+        after_help = "The sweep file names a base scenario, a grid and a random sample over any scenario values\n(README, section 'Sweeps'). The table has one row per run: the varied values, its status (ok, partial\nfor a run a guard stopped early, error with the message), the summary figures.\n\nExamples:\n  kane sweep sweeps/v2_rods_spin.json --out sweep.csv\n  kane sweep sweeps/v2_rods_spin.json --out shard_3.csv --shard 3/8\n  kane sweep merge shard_*.csv --out sweep.csv"
     )]
     Sweep(sweep::Args),
     /// Run the paper's case studies (built into the program) and write their figures.
