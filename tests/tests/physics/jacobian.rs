@@ -460,7 +460,7 @@ fn check_coupled<M, const NQ: usize, const NU: usize, const NB: usize, const NX:
     });
     let root = M::FLOATING_ROOT.unwrap();
     let mut rng = Sample::new(seed);
-    let mut worst = [0.0f64; 3];
+    let mut worst = [0.0f64; 4];
     let mut checked = 0;
     while checked < states {
         let reference = SVector::<f64, 6>::from([
@@ -513,6 +513,18 @@ fn check_coupled<M, const NQ: usize, const NU: usize, const NB: usize, const NX:
         };
         worst[0] = worst[0].max(check_block("coupled udot_q", &fq, &q, &jac.udot_q, &su));
         worst[1] = worst[1].max(check_block("coupled udot_u", &fu, &u, &jac.udot_u, &su));
+        // q' rows: the kinematics, which the coupled system takes from the model unchanged.
+        let sq = scales(&jac.qdot_q, &jac.qdot_u, &qd);
+        let gq = |x: &SVector<f64, NQ>| {
+            let y: SVector<f64, NX> = system.join(&reference, x, &u).unwrap();
+            system.rhs(t, &y).fixed_rows::<NQ>(6).into_owned()
+        };
+        let gu = |x: &SVector<f64, NU>| {
+            let y: SVector<f64, NX> = system.join(&reference, &q, x).unwrap();
+            system.rhs(t, &y).fixed_rows::<NQ>(6).into_owned()
+        };
+        worst[3] = worst[3].max(check_block("coupled qdot_q", &gq, &q, &jac.qdot_q, &sq));
+        worst[3] = worst[3].max(check_block("coupled qdot_u", &gu, &u, &jac.qdot_u, &sq));
         // The reference: the step is scaled by 0.1 (1e-3, 380 km: the loads change by
         // 1e-5 relative over it, far above their rounding, while (h / |d|)^8 stays below
         // 1e-12 even for the Moon), and the check is made with the
@@ -540,11 +552,12 @@ fn check_coupled<M, const NQ: usize, const NU: usize, const NB: usize, const NX:
         ));
     }
     println!(
-        "coupled {}: worst relative error du'/dq {:.1e}, du'/du {:.1e}, du'/dreference {:.1e}",
+        "coupled {}: worst relative error du'/dq {:.1e}, du'/du {:.1e}, du'/dreference {:.1e}, dq'/d(q, u) {:.1e}",
         M::NAME,
         worst[0],
         worst[1],
-        worst[2]
+        worst[2],
+        worst[3]
     );
 }
 
