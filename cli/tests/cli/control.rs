@@ -231,7 +231,7 @@ fn station_keeping_reports_the_largest_offset_of_its_trajectory() {
 }
 
 #[test]
-fn the_papers_window_for_the_spinning_sail_is_reported_infeasible() {
+fn the_papers_window_for_the_spinning_sail_is_reported_not_converged() {
     let dir = scratch("control-infeasible");
     let v = scenario_json("v6_control_decoupled_0p35");
     let path = write_scenario(&dir, "s", &v);
@@ -239,7 +239,10 @@ fn the_papers_window_for_the_spinning_sail_is_reported_infeasible() {
     let o = run(&["run", &path, "--out", out.to_str().unwrap()]);
     assert_eq!(o.code, Some(1));
     let e = o.error_line();
-    assert!(e.contains("no turn-and-hold solution"), "{e}");
+    assert!(
+        e.contains("the turn-and-hold design found no solution"),
+        "{e}"
+    );
     assert!(e.contains("after 100 iterations"), "{e}");
     assert!(e.contains("recovers at most"), "{e}");
     assert!(e.contains("1318."), "the start's drift: {e}");
@@ -321,7 +324,7 @@ fn bad_control_sections_are_errors_that_name_the_problem() {
         (
             // About 1000 km off at 0.2 rev: far outside what the window can recover.
             with(&|v| v["initial"]["delta_km"] = json!([70, 0, 0])),
-            "no turn-and-hold solution",
+            "the turn-and-hold design found no solution",
         ),
     ];
     for (k, (v, expected)) in cases.iter().enumerate() {

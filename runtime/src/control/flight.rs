@@ -417,7 +417,7 @@ pub fn recoverable_offset(
     )))
 }
 
-/// The error for a first design that has no solution: its best miss and limits, and how much of
+/// The error for a first design that finds no solution: its best miss and limits, and how much of
 /// the drift the window could recover.
 fn infeasible(
     reference: &ReferenceTrajectory,
@@ -470,7 +470,7 @@ fn infeasible(
 /// re-design that does not converge is recorded and the previous design kept, and re-designing
 /// stops), and after the window's end the run goes on uncorrected (holding the last turn).
 ///
-/// A first design that has no solution is [`ControlError::Infeasible`], with the best miss,
+/// A first design that finds no solution is [`ControlError::Infeasible`], with the best miss,
 /// the constraints at their limits, and the largest recoverable part of the drift.
 pub fn fly_turn_and_hold<
     M,

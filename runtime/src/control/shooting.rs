@@ -147,7 +147,7 @@ pub enum ControlError {
     /// A coupled-model segment could not be set up or flown.
     #[error("coupled segment: {0}")]
     Coupled(#[from] crate::coupled::CoupledError),
-    /// The first design of a window has no solution.
+    /// The first design of a window did not converge.
     #[error("{0}")]
     Infeasible(Box<Infeasibility>),
     /// Zero designs asked for.
@@ -179,7 +179,8 @@ pub enum ControlError {
     Segment(String),
 }
 
-/// Why a window has no turn-and-hold solution: the best iterate's miss and limits, and how much
+/// Why the turn-and-hold design found no solution for a window (a local Newton iteration from
+/// the reference guess; other solutions may exist): the best iterate's miss and limits, and how much
 /// of the drift the window can recover.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Infeasibility {
@@ -225,7 +226,7 @@ impl std::fmt::Display for Infeasibility {
             recoverable_km,
             recoverable_m_s,
         } = self;
-        write!(f, "no turn-and-hold solution over the window ({stop} after {iterations} iterations, residual {residual:.2e}, largest: {worst}); best re-flown miss {miss_km:.1} km, {miss_m_s:.3} m/s; box faces at their limits: {box_faces}; segments edge-on to the Sun: {edge_on:?}. The start is {offset_km:.1} km, {offset_m_s:.3} m/s off the reference; along the same offset the window recovers at most {recoverable_km:.1} km, {recoverable_m_s:.3} m/s")
+        write!(f, "the turn-and-hold design found no solution over the window ({stop} after {iterations} iterations, residual {residual:.2e}, largest: {worst}); best re-flown miss {miss_km:.1} km, {miss_m_s:.3} m/s; box faces at their limits: {box_faces}; segments edge-on to the Sun: {edge_on:?}. The start is {offset_km:.1} km, {offset_m_s:.3} m/s off the reference; along the same offset the window recovers at most {recoverable_km:.1} km, {recoverable_m_s:.3} m/s")
     }
 }
 
