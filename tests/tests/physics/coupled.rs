@@ -216,7 +216,7 @@ fn rigid_body_attitude_matches_an_attitude_only_integration() {
     let last = &f.result.last;
     let want = attitude_only([7.083, 11.333, 12.417], e0, 5000.0, last.t, 20_000);
     for (k, w) in want.iter().enumerate() {
-        // Both at integrator precision over 0.25 rev (RK4 with 37 s steps: ~1e-11).
+        // Both at integrator precision over 0.25 rev (RK4 with 12.9 s steps: ~1e-11).
         assert!(
             (last.q[k] - w).abs() < 1e-8,
             "e{}: {} vs {w}",
