@@ -154,9 +154,27 @@ table! { pythagorean_identity,
     "(+ (^ (cos q) 2) (^ (sin q) 2))" => "1",
     "(+ (* m (^ (cos q) 2)) (* (^ (sin q) 2) m) x)" => "(+ m x)",
     "(+ (* 3 (^ (cos q) 2) y) (* 3 y (^ (sin q) 2)))" => "(* 3 y)",
-    // Different coefficients or arguments are left alone.
-    "(+ (^ (cos q) 2) (* 2 (^ (sin q) 2)))" => "(+ (^ (cos q) 2) (* 2 (^ (sin q) 2)))",
-    "(+ (^ (cos q) 2) (^ (sin p) 2))" => "(+ (^ (cos q) 2) (^ (sin p) 2))",
+}
+
+#[test]
+fn pythagorean_identity_leaves_other_coefficients_and_arguments_alone() {
+    // Comparing ids would prove nothing here (both sides intern to the same node whatever the
+    // simplifier does): the values must survive, which a wrong collection would change (to 1,
+    // or to 1 + sin^2 q with the wrong argument).
+    let mut g = Graph::new();
+    let (q, p) = (0.3f64, 1.1f64);
+    for (text, want) in [
+        (
+            "(+ (^ (cos q) 2) (* 2 (^ (sin q) 2)))",
+            q.cos().powi(2) + 2.0 * q.sin().powi(2),
+        ),
+        ("(+ (^ (cos q) 2) (^ (sin p) 2))", q.cos().powi(2) + p.sin().powi(2)),
+    ] {
+        let id = parse(&mut g, text);
+        let got = eval::Evaluator::new(&g, |s| if s == symbol_of("q") { q } else { p }).eval(id);
+        assert!((got - want).abs() < 1e-15, "{text}: {got} vs {want}");
+        assert_ne!(id, parse(&mut g, "1"), "{text}");
+    }
 }
 
 table! { derivatives,
