@@ -168,7 +168,10 @@ fn pythagorean_identity_leaves_other_coefficients_and_arguments_alone() {
             "(+ (^ (cos q) 2) (* 2 (^ (sin q) 2)))",
             q.cos().powi(2) + 2.0 * q.sin().powi(2),
         ),
-        ("(+ (^ (cos q) 2) (^ (sin p) 2))", q.cos().powi(2) + p.sin().powi(2)),
+        (
+            "(+ (^ (cos q) 2) (^ (sin p) 2))",
+            q.cos().powi(2) + p.sin().powi(2),
+        ),
     ] {
         let id = parse(&mut g, text);
         let got = eval::Evaluator::new(&g, |s| if s == symbol_of("q") { q } else { p }).eval(id);

@@ -3,6 +3,7 @@
 
 mod coupled;
 mod guards;
+mod inertia_products;
 mod jacobian;
 mod jacobian_by_differences;
 mod joint_forces;
