@@ -1,11 +1,12 @@
-//! Lagrange's equations for trees of rigid bodies on revolute, spherical and weld joints with
+//! Lagrange's equations for trees of rigid bodies on revolute, prismatic, spherical and weld joints with
 //! mounted joint frames, by exact differentiation of the kinetic energy with nested dual
 //! numbers: an independent formulation to check Kane's equations against (no partial
 //! velocities, no accelerations, no symbolic engine, no Euler parameters for the joints).
 //!
 //! Coordinates x: for a floating root, the root's center of mass r^{B*/O} in a components and
-//! its 3-2-1 angles (theta, phi, psi) relative to a; then per joint one angle (revolute), the
-//! 3-2-1 angles of the child relative to the joint frame (spherical), or none (weld). The
+//! its 3-2-1 angles (theta, phi, psi) relative to a; then per joint one angle (revolute), one
+//! displacement (prismatic), the 3-2-1 angles of the child relative to the joint frame
+//! (spherical), or none (weld). The
 //! a-frame turns at `omega` about a3; O is treated as an inertial origin, as the Encke form
 //! does with `F_i - m_i a^O` as the applied force.
 
@@ -22,6 +23,9 @@ pub enum Motion {
     Vector([f64; 3]),
     /// Three 3-2-1 angles: C_JC = R3(x0) R2(x1) R1(x2).
     Spherical,
+    /// A slide along a unit vector of the joint frame: the joint point moves by x0 times it,
+    /// the joint frame does not turn.
+    Slide([f64; 3]),
     /// No motion.
     Weld,
 }
@@ -29,7 +33,7 @@ pub enum Motion {
 impl Motion {
     pub fn dof(self) -> usize {
         match self {
-            Motion::Axis(_) | Motion::Vector(_) => 1,
+            Motion::Axis(_) | Motion::Vector(_) | Motion::Slide(_) => 1,
             Motion::Spherical => 3,
             Motion::Weld => 0,
         }
@@ -57,7 +61,15 @@ impl Motion {
                 &elementary(2, x[0]),
                 &mat_mul(&elementary(1, x[1]), &elementary(0, x[2])),
             ),
-            Motion::Weld => elementary(0, S::from_f64(0.0)),
+            Motion::Weld | Motion::Slide(_) => elementary(0, S::from_f64(0.0)),
+        }
+    }
+
+    /// The joint point's displacement from its rest place, joint-frame components.
+    pub fn displacement<S: Scalar>(self, x: &[S]) -> [S; 3] {
+        match self {
+            Motion::Slide(n) => n.map(|c| S::from_f64(c) * x[0]),
+            _ => [S::from_f64(0.0); 3],
         }
     }
 }
@@ -165,7 +177,11 @@ impl Tree {
             let mount = mat_mul(&l.mount.map(|r| r.map(c::<S>)), &motion);
             let mount = mat_mul(&mount, &l.child_frame.map(|r| r.map(c::<S>)));
             let rc = mat_mul(&rp, &mount);
-            let s = mat_vec(&rp, vc(l.s));
+            let slide = mat_vec(
+                &l.mount.map(|r| r.map(c::<S>)),
+                l.motion.displacement(&x[at..]),
+            );
+            let s = mat_vec(&rp, std::array::from_fn(|m| c::<S>(l.s[m]) + slide[m]));
             let j = mat_vec(&rc, vc(l.j));
             out.push((rc, std::array::from_fn(|m| pp[m] + s[m] + j[m])));
         }

@@ -256,6 +256,8 @@ fn two_body_matches_lagrange() {
     body(B4, mass = 0.8, inertia = diag(0.1, 0.2, 0.25)),
     body(B5, mass = 0.6, inertia = diag(0.2, 0.15, 0.1)),
     body(B6, mass = 0.7, inertia = diag(0.12, 0.3, 0.22)),
+    body(B7, mass = 0.9, inertia = diag(0.15, 0.25, 0.2)),
+    body(B8, mass = 0.5, inertia = diag(0.08, 0.06, 0.1)),
     // A hinge along a literal unit vector (exact: 0.6, 0.8).
     joint(revolute(B0 -> B1, axis = [0.0, 0.6, 0.8], angle = b1, speed = ub1,
         at = [0.0, 0.0, 1.0], to_child = [0.1, 0.0, 0.5])),
@@ -278,6 +280,13 @@ fn two_body_matches_lagrange() {
     // A hinge along a parameter vector, normalised at run time.
     joint(revolute(B3 -> B6, axis = [n1, n2, 0.5], angle = b6, speed = ub6,
         at = [0.2, -0.1, 0.3], to_child = [0.25, 0.0, -0.1])),
+    // A slide along axis 1 of a turned joint frame, on a moving body, its child turned again.
+    joint(prismatic(B2 -> B7, axis = 1, displacement = d7, speed = ud7,
+        frame = rotate(2, deg(25)), child_frame = rotate(3, deg(40)),
+        at = [0.1, -0.2, 0.3], to_child = [0.05, 0.1, 0.0])),
+    // A slide along a literal unit vector of the root's frame.
+    joint(prismatic(B0 -> B8, axis = [0.0, 0.6, 0.8], displacement = d8, speed = ud8,
+        at = [0.3, 0.4, -0.2], to_child = [0.0, 0.2, 0.1])),
 )]
 struct MountedTree {
     omega: f64,
@@ -309,7 +318,7 @@ fn mounted_tree(omega: f64, tilt: f64, n1: f64, n2: f64) -> Tree {
     Tree {
         floating: true,
         omega,
-        masses: vec![3.0, 1.0, 2.0, 1.5, 0.8, 0.6, 0.7],
+        masses: vec![3.0, 1.0, 2.0, 1.5, 0.8, 0.6, 0.7, 0.9, 0.5],
         inertias: vec![
             [1.0, 1.5, 2.0],
             [0.3, 0.4, 0.5],
@@ -318,6 +327,8 @@ fn mounted_tree(omega: f64, tilt: f64, n1: f64, n2: f64) -> Tree {
             [0.1, 0.2, 0.25],
             [0.2, 0.15, 0.1],
             [0.12, 0.3, 0.22],
+            [0.15, 0.25, 0.2],
+            [0.08, 0.06, 0.1],
         ],
         links: vec![
             link(
@@ -367,6 +378,22 @@ fn mounted_tree(omega: f64, tilt: f64, n1: f64, n2: f64) -> Tree {
                 identity(),
                 [0.2, -0.1, 0.3],
                 [0.25, 0.0, -0.1],
+            ),
+            link(
+                2,
+                Motion::Slide([1.0, 0.0, 0.0]),
+                turns(&[(1, d(25.0))]),
+                turns(&[(2, d(40.0))]),
+                [0.1, -0.2, 0.3],
+                [0.05, 0.1, 0.0],
+            ),
+            link(
+                0,
+                Motion::Slide([0.0, 0.6, 0.8]),
+                identity(),
+                identity(),
+                [0.3, 0.4, -0.2],
+                [0.0, 0.2, 0.1],
             ),
         ],
     }
