@@ -280,15 +280,19 @@ fn translation_modes_of_the_equilibrium_are_the_libration_point_modes() {
         let ts = t_star_s();
         let all = lin.spectrum().unwrap();
         let attitude = lin.attitude_spectrum().unwrap();
-        let expected = [modes.lambda, modes.omega_p, modes.omega_v].map(|v| v / ts);
-        for v in expected {
+        // +-lambda real, +-i omega_p and +-i omega_v imaginary: each of the six by its real and
+        // imaginary parts (a modulus alone would take a real +-omega for an oscillation).
+        let (l, wp, wv) = (modes.lambda / ts, modes.omega_p / ts, modes.omega_v / ts);
+        let expected = [(l, 0.0), (-l, 0.0), (0.0, wp), (0.0, -wp), (0.0, wv), (0.0, -wv)];
+        for (re, im) in expected {
+            let scale = re.abs().max(im.abs());
             let found = all
                 .eigenvalues
                 .iter()
-                .any(|e| (e.norm() - v).abs() < 1e-8 * v);
+                .any(|e| (e.re - re).abs() < 1e-8 * scale && (e.im - im).abs() < 1e-8 * scale);
             assert!(
                 found,
-                "{point}: |eigenvalue| {v:e} missing from {:?}",
+                "{point}: eigenvalue {re:e} + {im:e} i missing from {:?}",
                 all.eigenvalues
             );
         }
