@@ -283,7 +283,14 @@ fn translation_modes_of_the_equilibrium_are_the_libration_point_modes() {
         // +-lambda real, +-i omega_p and +-i omega_v imaginary: each of the six by its real and
         // imaginary parts (a modulus alone would take a real +-omega for an oscillation).
         let (l, wp, wv) = (modes.lambda / ts, modes.omega_p / ts, modes.omega_v / ts);
-        let expected = [(l, 0.0), (-l, 0.0), (0.0, wp), (0.0, -wp), (0.0, wv), (0.0, -wv)];
+        let expected = [
+            (l, 0.0),
+            (-l, 0.0),
+            (0.0, wp),
+            (0.0, -wp),
+            (0.0, wv),
+            (0.0, -wv),
+        ];
         for (re, im) in expected {
             let scale = re.abs().max(im.abs());
             let found = all

@@ -84,9 +84,18 @@ fn halo_orbits_follow_the_conventions() {
 fn sail_orbit_is_periodic_with_the_sunlight_period() {
     let m = Cr3bp::default();
     let o = sail_orbit(&m, LibrationPoint::L2, 0.01).unwrap();
+    // The period is imposed (the sunlight's, as the forcing is periodic with it); what is to
+    // check is that the state returns after it: the corrector's own figure, and a propagation
+    // of the returned state over the period by the sail dynamics.
     let t = std::f64::consts::TAU / SUNLIGHT_RATE;
-    assert!((o.period - t).abs() < 1e-15);
+    assert_eq!(o.period, t);
     assert!(o.closure_error < 1e-7, "closure {:e}", o.closure_error);
+    let end = sweep(&o.dynamics, &o.state0, o.period).unwrap().end;
+    assert!(
+        (end - o.state0).norm() < 1e-7,
+        "propagated closure {:e}",
+        (end - o.state0).norm()
+    );
     assert!(o.state0[2] > 0.0, "the sail lifts the orbit north");
 }
 
