@@ -82,7 +82,10 @@ fn a_fall_into_the_moon_stops_at_its_surface() {
     assert_eq!(primary, Primary::Moon);
     assert_eq!(r.last.t, t);
     let d = ((r.last.reference[0] - (1.0 - MU)).powi(2) + r.last.reference[1].powi(2)).sqrt();
-    eprintln!("collision at {:.9} km from the Moon's center", d * L_STAR_M / 1e3);
+    eprintln!(
+        "collision at {:.9} km from the Moon's center",
+        d * L_STAR_M / 1e3
+    );
     // The event is located on the step's dense output by root finding (measured: at the surface
     // to 1e-9 km); 1 mm is far above that and far below the ~2 km the body falls per second
     // there, so a collision reported at a step's end instead of on the surface fails it.

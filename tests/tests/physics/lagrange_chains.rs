@@ -144,16 +144,6 @@ fn kane_state(
     (q, u, force_body)
 }
 
-fn assert_close(kane: &[f64], lagrange: &[f64], what: &str) {
-    let scale = lagrange.iter().fold(0.0f64, |s, x| s.max(x.abs()));
-    for (k, (a, b)) in kane.iter().zip(lagrange).enumerate() {
-        assert!(
-            (a - b).abs() <= TOL * scale,
-            "{what}: u'{k} kane {a} lagrange {b}"
-        );
-    }
-}
-
 fn random_lagrange_state(rng: &mut Sample, tree: &Tree) -> (Vec<f64>, Vec<f64>) {
     let n = tree.dof();
     let mut x: Vec<f64> = (0..n).map(|_| rng.range(-1.0, 1.0)).collect();
@@ -166,13 +156,15 @@ fn random_lagrange_state(rng: &mut Sample, tree: &Tree) -> (Vec<f64>, Vec<f64>) 
     (x, xd)
 }
 
-fn check<const NQ: usize, const NU: usize, const NB: usize, M: KaneModel<NQ, NU, NB>>(
+/// The largest difference of Kane's u' from Lagrange's over ten random states and loads,
+/// relative to the largest |u'| of each state, with the state where it occurs.
+fn worst_error<const NQ: usize, const NU: usize, const NB: usize, M: KaneModel<NQ, NU, NB>>(
     model: &M,
     tree: &Tree,
     seed: u64,
-    what: &str,
-) {
+) -> (f64, String) {
     let mut rng = Sample::new(seed);
+    let mut worst = (0.0, String::new());
     for case in 0..10 {
         let (x, xd) = random_lagrange_state(&mut rng, tree);
         let applied = random_loads(&mut rng, NB);
@@ -189,8 +181,39 @@ fn check<const NQ: usize, const NU: usize, const NB: usize, M: KaneModel<NQ, NU,
             &SVector::from_column_slice(&u),
             |_| loads,
         );
-        assert_close(udot.as_slice(), &want, &format!("{what} case {case}"));
+        let scale = want.iter().fold(0.0f64, |s, x| s.max(x.abs()));
+        for (k, (a, b)) in udot.iter().zip(&want).enumerate() {
+            let e = (a - b).abs() / scale;
+            if e > worst.0 {
+                worst = (e, format!("case {case}: u'{k} kane {a} lagrange {b}"));
+            }
+        }
     }
+    worst
+}
+
+fn check<const NQ: usize, const NU: usize, const NB: usize, M: KaneModel<NQ, NU, NB>>(
+    model: &M,
+    tree: &Tree,
+    seed: u64,
+    what: &str,
+) {
+    let (worst, at) = worst_error(model, tree, seed);
+    assert!(worst <= TOL, "{what}: {worst:e} at {at}");
+}
+
+#[test]
+fn a_gram_of_mass_off_fails_the_comparison() {
+    // The negative control: the Kane model with one body 1 g heavier than the Lagrange tree's.
+    let (worst, _) = worst_error(
+        &FixedChain {
+            omega: 0.3,
+            m1: 1.701,
+        },
+        &fixed_tree(0.3, 1.7),
+        1,
+    );
+    assert!(worst > 1e3 * TOL, "{worst:e}");
 }
 
 #[test]
