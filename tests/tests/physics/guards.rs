@@ -7,7 +7,7 @@ use std::sync::Arc;
 
 use kane_models::RigidBody;
 use kane_runtime::constants::{omega_rad_s, L_STAR_M, MU};
-use kane_runtime::coupled::simulate::MAX_STALLED_RECTIFICATIONS;
+use kane_runtime::coupled::simulate::{CRAWL_FACTOR, CRAWL_WINDOW, MAX_STALLED_RECTIFICATIONS};
 use kane_runtime::coupled::{
     run, CoupledSystem, CoupledTolerances, InitialConditions, Primary, ReferenceSource, RunOptions,
     RunResult, StopReason,
@@ -37,6 +37,21 @@ fn fly(
     days: f64,
     edit: impl FnOnce(&mut RunOptions<NX>),
 ) -> RunResult<7, 6> {
+    let initial = InitialConditions {
+        delta: Vector3::from(delta_m),
+        ..InitialConditions::default()
+    };
+    fly_from(reference, initial, environment, days, edit)
+}
+
+/// [`fly`] from any initial conditions.
+fn fly_from(
+    reference: [f64; 6],
+    initial: InitialConditions,
+    environment: Environment,
+    days: f64,
+    edit: impl FnOnce(&mut RunOptions<NX>),
+) -> RunResult<7, 6> {
     let system = CoupledSystem::new(
         body(),
         environment,
@@ -44,10 +59,6 @@ fn fly(
     )
     .unwrap();
     let root = RigidBody::FLOATING_ROOT.unwrap();
-    let initial = InitialConditions {
-        delta: Vector3::from(delta_m),
-        ..InitialConditions::default()
-    };
     let (q, u) = initial.state(system.model(), &root, SVector::zeros(), SVector::zeros());
     let y0 = system.join::<NX>(&State::from(reference), &q, &u).unwrap();
     let t_end = days * 86_400.0;
@@ -132,6 +143,40 @@ fn the_step_budget_returns_the_samples_so_far() {
     );
     assert!(r.stop.is_partial());
     assert!(r.last.t > 0.0 && r.last.t < 10.0 * 86_400.0);
+}
+
+#[test]
+fn a_run_whose_steps_cannot_finish_within_the_budget_stops_crawling() {
+    // Tumbling at 10 rad/s, the body needs steps of a fraction of a second: 100 days would take
+    // millions of them against a budget of 50 000, which the guard sees after its first
+    // window of 10 000 steps instead of after the whole budget.
+    let initial = InitialConditions {
+        angular_velocity: Vector3::new(10.0, 0.3, -0.2),
+        ..InitialConditions::default()
+    };
+    let r = fly_from(NEAR_L1, initial, Environment::default(), 100.0, |o| {
+        o.max_steps = 50_000;
+    });
+    let StopReason::Crawling {
+        t,
+        step_s,
+        projected,
+    } = r.stop
+    else {
+        panic!("{:?}", r.stop);
+    };
+    assert_eq!(
+        r.stats.accepted, CRAWL_WINDOW,
+        "checked after the first window"
+    );
+    assert!(r.stop.is_partial());
+    assert_eq!(r.last.t, t);
+    assert!(
+        (t / CRAWL_WINDOW as f64 - step_s).abs() < 1e-9 * step_s,
+        "the window's mean step"
+    );
+    assert!(projected > CRAWL_FACTOR * 50_000.0, "{projected}");
+    assert!((projected - (100.0 * 86_400.0 - t) / step_s).abs() < 1e-6 * projected);
 }
 
 #[test]
