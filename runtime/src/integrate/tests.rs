@@ -39,6 +39,38 @@ fn dop853_closes_the_arenstorf_orbit() {
     assert_eq!(s.evaluations, 12 * (s.accepted + s.rejected) + 2);
 }
 
+/// The README's integrator table (`cargo test -p kane-runtime arenstorf_table -- --nocapture`
+/// prints it): one period of the Arenstorf orbit at rtol = atol = 1e-10, 1e-12, 1e-14; the
+/// closure error must fall as the tolerance tightens (DOP853 down to rounding, where it levels).
+#[test]
+fn arenstorf_table() {
+    let y0 = Vector4::from(ARENSTORF_Y0);
+    let mut previous = [f64::INFINITY; 2];
+    println!(
+        "| tol | DOP853 closure | steps acc./rej. | RHS evals | DOPRI5 closure | steps acc./rej. |"
+    );
+    for tol in [1e-10, 1e-12, 1e-14] {
+        let opts = Options::new(tol, tol);
+        let a = integrate(Dop853::default(), arenstorf, 0.0, y0, ARENSTORF_T, &opts).unwrap();
+        let ea = (a.y - y0).norm();
+        assert!(ea < previous[0], "DOP853 at {tol:e}: {ea:e}");
+        previous[0] = ea;
+        let dopri = if tol > 1e-13 {
+            let b = integrate(Dopri5::default(), arenstorf, 0.0, y0, ARENSTORF_T, &opts).unwrap();
+            let eb = (b.y - y0).norm();
+            assert!(eb < previous[1], "DOPRI5 at {tol:e}: {eb:e}");
+            previous[1] = eb;
+            format!("{eb:.1e} | {} / {}", b.stats.accepted, b.stats.rejected)
+        } else {
+            " | ".into()
+        };
+        println!(
+            "| {tol:.0e} | {ea:.1e} | {} / {} | {} | {dopri} |",
+            a.stats.accepted, a.stats.rejected, a.stats.evaluations
+        );
+    }
+}
+
 #[test]
 fn dopri5_closes_the_arenstorf_orbit_at_its_tolerance() {
     let y0 = Vector4::from(ARENSTORF_Y0);
@@ -65,6 +97,7 @@ fn dop853_converges_with_order_8() {
         fixed_step_error(Dop853::default(), 0.125),
     );
     let order = (e1 / e2).log2();
+    println!("order {order:.1} ({e1:.2e} at h, {e2:.2e} at h/2)");
     assert!(
         (7.5..8.8).contains(&order),
         "order {order} ({e1:e}, {e2:e})"
@@ -78,6 +111,7 @@ fn dopri5_converges_with_order_5() {
         fixed_step_error(Dopri5::default(), 0.0125),
     );
     let order = (e1 / e2).log2();
+    println!("order {order:.1} ({e1:.2e} at h, {e2:.2e} at h/2)");
     assert!(
         (4.6..5.5).contains(&order),
         "order {order} ({e1:e}, {e2:e})"
