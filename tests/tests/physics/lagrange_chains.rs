@@ -5,7 +5,7 @@
 //! rotated weld, a spherical payload), all in a rotating frame.
 
 use kane_models::TwoBody;
-use kane_runtime::nalgebra::{SVector, Vector3};
+use kane_runtime::nalgebra::{Matrix3, SVector, Vector3};
 use kane_runtime::{kane_model, KaneModel, Loads};
 use kane_tests::lagrange::{identity, AppliedLoads, Link, Motion, Tree};
 use kane_tests::rotation::{elementary, euler_parameters_from_dcm, mat_mul, mat_t_vec, M3};
@@ -435,6 +435,149 @@ fn mounted_frames_and_a_spherical_payload_match_lagrange() {
             &mounted_tree(omega, tilt, n1, n2),
             4,
             &format!("mounted tree omega {omega} tilt {tilt}"),
+        );
+    }
+}
+
+/// The coupled right-hand side of two_body (`CoupledSystem::rhs`: the generated equations, Encke
+/// gravity of Earth and Moon on each body, the gravity-gradient torque) against Lagrange's
+/// equations with those loads written out here: on each body the point-mass gravity difference
+/// m_i (g(r^O + p_i) - g(r^O)) of both primaries and MacCullagh's torque
+/// 3 GM / |R|^5 R x (I R) in body axes. Slow rates (1e-6 rad/s) keep the gravity-gradient and
+/// frame terms at the size of the gyroscopic ones, so each part shows; dropping the torque from
+/// the Lagrange side must fail the comparison (checked).
+#[test]
+fn coupled_two_body_right_hand_side_matches_lagrange_with_gravity_written_out() {
+    use kane_runtime::constants::{omega_rad_s, L_STAR_M};
+    use kane_runtime::coupled::{CoupledSystem, ReferenceSource};
+    use kane_runtime::cr3bp::{Cr3bp, Dynamics, State};
+    use kane_runtime::loads::gravity::encke_difference;
+    use kane_runtime::loads::{primaries, Environment};
+
+    let omega = omega_rad_s();
+    let model = TwoBody {
+        omega,
+        m_b: 100.0,
+        m_r: 40.0,
+        ib1: 30.0,
+        ib2: 35.0,
+        ib3: 12.0,
+        ir1: 8.0,
+        ir2: 9.0,
+        ir3: 4.0,
+        s1: 0.1,
+        s2: -0.2,
+        s3: 1.5,
+        j1: 0.05,
+        j2: 0.1,
+        j3: 0.8,
+    };
+    let tree = Tree {
+        floating: true,
+        omega,
+        masses: vec![100.0, 40.0],
+        inertias: vec![[30.0, 35.0, 12.0], [8.0, 9.0, 4.0]],
+        links: vec![Link::revolute(0, 2, [0.1, -0.2, 1.5], [0.05, 0.1, 0.8])],
+    };
+    let environment = Environment {
+        gravity_gradient: true,
+        sail: None,
+    };
+    let system = CoupledSystem::new(
+        model,
+        environment,
+        ReferenceSource::Integrated(Dynamics::natural(Cr3bp::default())),
+    )
+    .unwrap();
+    let mut rng = Sample::new(12);
+    for case in 0..5 {
+        let reference = State::from([
+            0.8369 + rng.range(-0.01, 0.01),
+            rng.range(-0.01, 0.01),
+            rng.range(-0.05, 0.05),
+            rng.range(-0.01, 0.01),
+            rng.range(-0.1, 0.1),
+            rng.range(-0.01, 0.01),
+        ]);
+        let (mut x, xd) = random_lagrange_state(&mut rng, &tree);
+        for v in x.iter_mut().take(3) {
+            *v *= 200.0; // B* up to 10 km from O
+        }
+        let xd: Vec<f64> = xd.iter().map(|v| v * 1e-6).collect();
+        let r_o = Vector3::new(reference[0], reference[1], reference[2]) * L_STAR_M;
+        // g(r^O + p) - g(r^O) of both primaries, by Battin's form (`encke_difference`, itself
+        // checked against double-double evaluation): a plain f64 difference of the two
+        // accelerations would carry an absolute error of ~1e-18 m/s^2 per body, which the
+        // bodies' differential pull (1e-11 m/s^2 across the 1.5 m between them, the force part of
+        // the gravity gradient) turns into ~1e-7 of the rotational rows.
+        let gravity_difference = |p: Vector3<f64>| -> Vector3<f64> {
+            primaries()
+                .iter()
+                .map(|(r_p, gm)| encke_difference(*gm, r_o - r_p, p))
+                .sum()
+        };
+        let conf = tree.configuration(&x);
+        let loads = |torques: bool| AppliedLoads {
+            force_a: conf
+                .iter()
+                .zip(&tree.masses)
+                .map(|((_, p), m)| (*m * gravity_difference(Vector3::from(*p))).into())
+                .collect(),
+            torque_body: conf
+                .iter()
+                .zip(&tree.inertias)
+                .map(|((c, p), i)| {
+                    let c = Matrix3::from_fn(|a, b| c[a][b]);
+                    let inertia = Matrix3::from_diagonal(&Vector3::from(*i));
+                    let torque: Vector3<f64> = primaries()
+                        .iter()
+                        .map(|(r_p, gm)| {
+                            let r = c.transpose() * (r_o + Vector3::from(*p) - r_p);
+                            3.0 * gm / r.norm().powi(5) * r.cross(&(inertia * r))
+                        })
+                        .sum();
+                    if torques {
+                        torque.into()
+                    } else {
+                        [0.0; 3]
+                    }
+                })
+                .collect(),
+        };
+        let (q, u, _) = kane_state(&tree, &x, &xd, &loads(true));
+        let y = system
+            .join::<21>(
+                &reference,
+                &SVector::from_column_slice(&q),
+                &SVector::from_column_slice(&u),
+            )
+            .unwrap();
+        let got = system.rhs(0.0, &y).fixed_rows::<7>(6 + 8).into_owned();
+        // Rotational rows (the root's and the joint's) and translational rows have their own
+        // scales (~1e-12 rad/s^2 against ~1e-6 m/s^2): each compared with its own.
+        let error = |applied: &AppliedLoads| {
+            let xdd = tree.accelerations(&x, &xd, applied);
+            let want = tree.kane_udot(&x, &xd, &xdd);
+            let part = |rows: std::ops::Range<usize>| {
+                let scale = rows.clone().fold(0.0f64, |s, k| s.max(want[k].abs()));
+                rows.map(|k| (got[k] - want[k]).abs() / scale)
+                    .fold(0.0f64, f64::max)
+            };
+            part(0..4).max(part(4..7))
+        };
+        let with = error(&loads(true));
+        let without = error(&loads(false));
+        println!(
+            "case {case}: coupled u' vs Lagrange {with:.1e}; without the torque {without:.1e}"
+        );
+        // Both exact up to rounding; the rotational rows are ~1e-5 of the translational ones
+        // (1e-11 against 1e-6 rad/s^2 and m/s^2), whose rounding the mass matrix couples in:
+        // 1e-10 of each row block (measured 3e-12 .. 1.6e-11 at these 10 km offsets, growing
+        // with them as the tidal forces do).
+        assert!(with < 1e-10, "case {case}: {with:e}");
+        assert!(
+            without > 1e-3,
+            "case {case}: the torque does not show ({without:e})"
         );
     }
 }
