@@ -2,7 +2,9 @@
 //! exact differentiation of the kinetic energy (kane_tests::lagrange): a 5-link chain on a
 //! fixed base, a floating 5-body chain, the two_body model, and a floating tree with mounted
 //! joint frames (tilted hinges given by a vector, by literal and by parameter angles, a
-//! rotated weld, a spherical payload), all in a rotating frame.
+//! rotated weld, a spherical payload, two slides), all in a rotating frame; and the coupled
+//! right-hand side of two_body, with gravity and gravity gradient, against Lagrange's equations
+//! with those loads written out.
 
 use kane_models::TwoBody;
 use kane_runtime::nalgebra::{Matrix3, SVector, Vector3};
