@@ -63,8 +63,27 @@ where
             && !self.model.has_damping()
     }
 
-    /// The coupled Jacobi integral J (J) at a sample, if the system is conservative.
+    /// The coupled Jacobi integral J (J) at a sample, if the system is conservative: the sum of
+    /// [`Self::coupled_jacobi_parts`].
     pub fn coupled_jacobi(&self, s: &Sample<NQ, NU>) -> Option<f64> {
+        self.coupled_jacobi_parts(s).map(|p| p.orbit + p.spacecraft)
+    }
+
+    /// J split into the reference point's part M J_O and the spacecraft's own part J - M J_O,
+    /// each formed without the other's magnitude, if the system is conservative.
+    ///
+    /// With r = r^O + rho and v = v^O + nu for every body (inertial velocities, a components),
+    /// J_O = |v^O|^2 / 2 - Omega a3 . (r^O x v^O) - sum GM / |d| (d = r^O - r_P) is the reference
+    /// point's Jacobi energy per unit mass and M the total mass; the spacecraft's part collects
+    /// everything else: m v^O . nu + m |nu|^2 / 2 + omega . I omega / 2, minus Omega a3 . (m
+    /// (r^O x nu + rho x v^O + rho x nu) + C I omega), plus m GM (1/|d| - 1/|r|) of each primary
+    /// formed as m GM rho . (2 d + rho) / (|d| |r| (|d| + |r|)) (no cancellation), MacCullagh's
+    /// term and the springs. J_O is conserved by a natural reference; J - M J_O then is too, and
+    /// the reference's own integration error, which moves M J_O by ~1e-13 of 3e8 J, enters it
+    /// only through the bodies' velocities relative to O (nu against v^O: 1e-4 and less). So
+    /// the spacecraft's part resolves its attitude, joints and springs (energies from 1e-11 J
+    /// up), which J itself, rounded at 1e-8 J, cannot.
+    pub fn coupled_jacobi_parts(&self, s: &Sample<NQ, NU>) -> Option<JacobiParts> {
         if !self.is_conservative() {
             return None;
         }
@@ -73,24 +92,50 @@ where
         let v_o = Vector3::new(s.reference[3], s.reference[4], s.reference[5])
             * (L_STAR_M / t_star_s())
             + w.cross(&r_o);
-        let mut t = 0.0;
-        let mut h = Vector3::zeros();
-        let mut v = 0.0;
+        let primaries = primaries();
+        let j_o = 0.5 * v_o.norm_squared()
+            - w.dot(&r_o.cross(&v_o))
+            - primaries
+                .iter()
+                .map(|(r_p, gm)| gm / (r_o - r_p).norm())
+                .sum::<f64>();
+        let mut total_mass = 0.0;
+        let mut own = 0.0;
         for (k, mp) in self.model.kinematics(&s.q, &s.u).iter().zip(&self.mass) {
-            let r = r_o + k.position;
-            let v_abs = v_o + k.dcm * k.velocity;
+            let (rho, nu) = (k.position, k.dcm * k.velocity);
             let i_w = mp.inertia * k.angular_velocity;
-            t += 0.5 * mp.mass * v_abs.norm_squared() + 0.5 * k.angular_velocity.dot(&i_w);
-            h += mp.mass * r.cross(&v_abs) + k.dcm * i_w;
-            for (r_p, gm) in primaries() {
-                let d = r - r_p;
-                let n = d.norm();
-                let d_b = k.dcm.transpose() * d / n;
-                let trace = mp.inertia.trace();
-                v += -gm * mp.mass / n
-                    - gm / (2.0 * n * n * n) * (trace - 3.0 * d_b.dot(&(mp.inertia * d_b)));
+            let m = mp.mass;
+            total_mass += m;
+            own += m * v_o.dot(&nu)
+                + 0.5 * m * nu.norm_squared()
+                + 0.5 * k.angular_velocity.dot(&i_w)
+                - w.dot(&(m * (r_o.cross(&nu) + rho.cross(&v_o) + rho.cross(&nu)) + k.dcm * i_w));
+            for (r_p, gm) in &primaries {
+                let d = r_o - r_p;
+                let r = d + rho;
+                let (nd, nr) = (d.norm(), r.norm());
+                own += m * gm * rho.dot(&(2.0 * d + rho)) / (nd * nr * (nd + nr));
+                if self.environment.gravity_gradient {
+                    let d_b = k.dcm.transpose() * r / nr;
+                    own += -gm / (2.0 * nr * nr * nr)
+                        * (mp.inertia.trace() - 3.0 * d_b.dot(&(mp.inertia * d_b)));
+                }
             }
         }
-        Some(t - w.dot(&h) + v + self.model.spring_energy(&s.q))
+        Some(JacobiParts {
+            orbit: total_mass * j_o,
+            spacecraft: own + self.model.spring_energy(&s.q),
+        })
     }
+}
+
+/// The coupled Jacobi integral in two parts (J), see
+/// [`CoupledSystem::coupled_jacobi_parts`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JacobiParts {
+    /// M J_O: the total mass times the reference point's Jacobi energy per unit mass.
+    pub orbit: f64,
+    /// J - M J_O: the spacecraft's motion relative to O, its rotation, its tidal and
+    /// MacCullagh potential and its springs.
+    pub spacecraft: f64,
 }

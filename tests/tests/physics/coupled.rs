@@ -35,6 +35,32 @@ fn fly<M, const NQ: usize, const NU: usize, const NB: usize, const NX: usize>(
 where
     M: KaneModel<NQ, NU, NB>,
 {
+    let initial = InitialConditions {
+        orientation,
+        ..InitialConditions::default()
+    };
+    fly_in::<M, NQ, NU, NB, NX>(
+        Environment::default(),
+        model,
+        initial,
+        az_km,
+        revolutions,
+        rtol,
+    )
+}
+
+/// [`fly`] in `environment` from `initial`.
+fn fly_in<M, const NQ: usize, const NU: usize, const NB: usize, const NX: usize>(
+    environment: Environment,
+    model: M,
+    initial: InitialConditions,
+    az_km: f64,
+    revolutions: f64,
+    rtol: f64,
+) -> Flight<M, NQ, NU, NB>
+where
+    M: KaneModel<NQ, NU, NB>,
+{
     let orbit = halo_orbit(
         &Cr3bp::default(),
         LibrationPoint::L1,
@@ -44,15 +70,11 @@ where
     .unwrap();
     let system = CoupledSystem::new(
         model,
-        Environment::default(),
+        environment,
         ReferenceSource::Integrated(orbit.dynamics),
     )
     .unwrap();
     let root = M::FLOATING_ROOT.unwrap();
-    let initial = InitialConditions {
-        orientation,
-        ..InitialConditions::default()
-    };
     let (q, u) = initial.state(system.model(), &root, SVector::zeros(), SVector::zeros());
     let y0 = system.join::<NX>(&orbit.state0, &q, &u).unwrap();
     let t_end = revolutions * orbit.period * t_star_s();
@@ -102,6 +124,48 @@ fn coupled_jacobi_integral_is_conserved_to_integrator_tolerance() {
         fine < coarse,
         "drift shrinks with the tolerance: {coarse:e} -> {fine:e}"
     );
+}
+
+#[test]
+fn the_spacecraft_part_of_the_jacobi_integral_exposes_its_attitude_dynamics() {
+    // J itself is the orbit's to 1e-19 (3.3e8 J against the rods' rotation), so its drift
+    // cannot show an error in the attitude equations; its spacecraft part J - M J_O (monitor
+    // docs) is formed without the orbit's magnitude. Tumbling rods (0.002 rad/s, 2e-3 J of
+    // rotation) with gravity only, whose loads are the gradient of the point-mass potential:
+    // the part is then conserved to integration error, falling with the tolerance. With the
+    // gravity-gradient torque it is not, by the work of the MacCullagh force the model omits
+    // (a few 1e-9 J, docs of `CoupledSystem::coupled_jacobi_parts`), so that case is left out.
+    let point_masses = Environment {
+        gravity_gradient: false,
+        ..Environment::default()
+    };
+    let initial = InitialConditions {
+        orientation: nutation_5_deg(),
+        angular_velocity: Vector3::new(0.002, -0.001, 0.0015),
+        ..InitialConditions::default()
+    };
+    let drift = |rtol: f64| {
+        let f = fly_in::<_, 8, 7, 2, 21>(point_masses, rods(), initial, 500.0, 0.25, rtol);
+        let own = |s| f.system.coupled_jacobi_parts(s).unwrap().spacecraft;
+        let j0 = own(&f.result.samples[0]);
+        let worst = f
+            .result
+            .samples
+            .iter()
+            .map(|s| (own(s) - j0).abs())
+            .fold(0.0, f64::max);
+        (worst, j0)
+    };
+    let (coarse, _) = drift(1e-9);
+    let (fine, j0) = drift(1e-12);
+    eprintln!("spacecraft part {j0:e} J: drift {coarse:e} J at rtol 1e-9, {fine:e} J at 1e-12");
+    // Measured: 8.0e-7 J at rtol 1e-9, 3.0e-9 J at 1e-12 of a 1.7e-2 J part (a 1% error in
+    // a gyroscopic term would be ~3e-5 J, and would not fall with the tolerance).
+    assert!(
+        fine < coarse / 100.0,
+        "falls with the tolerance: {coarse:e} -> {fine:e}"
+    );
+    assert!(fine < 1e-6 * j0.abs(), "{fine:e} of {j0:e}");
 }
 
 #[test]
