@@ -200,6 +200,9 @@ pub struct Summary {
     pub max_reference_jacobi_drift: Option<f64>,
     /// Largest |J - J0| / |J0| of the coupled Jacobi integral (conservative scenarios only).
     pub max_coupled_jacobi_relative_drift: Option<f64>,
+    /// Largest drift of the spacecraft's own part of J, J - M J_O (J; conservative scenarios
+    /// without rectifications): what J's drift cannot show, the attitude's and joints'.
+    pub max_spacecraft_jacobi_drift_j: Option<f64>,
     /// Accepted integrator steps.
     pub accepted_steps: usize,
     /// Rejected integrator steps.
@@ -282,6 +285,9 @@ pub struct Row {
     pub reference_jacobi_drift: f64,
     /// (J - J0) / |J0| of the coupled Jacobi integral (NaN where not defined).
     pub coupled_jacobi_relative_drift: f64,
+    /// Change of the spacecraft's part of J, J - M J_O, since the start (J; NaN where not
+    /// defined: not conservative, or after a rectification re-based the reference).
+    pub spacecraft_jacobi_drift_j: f64,
     /// The user load sources' outputs, in the order of [`Trajectory::load_columns`].
     pub loads: Vec<f64>,
 }
@@ -315,10 +321,11 @@ const POSITION_COLUMNS: [&str; 7] = [
     "reference_z_km",
 ];
 /// Columns every run has, between the speed and the load-source columns.
-const CHECK_COLUMNS: [&str; 3] = [
+const CHECK_COLUMNS: [&str; 4] = [
     "euler_norm_error",
     "reference_jacobi_drift",
     "coupled_jacobi_relative_drift",
+    "spacecraft_jacobi_drift_J",
 ];
 
 /// The names of the model- and load-dependent columns, made distinct from every column before
@@ -402,6 +409,7 @@ impl Trajectory {
                 r.euler_norm_error,
                 r.reference_jacobi_drift,
                 r.coupled_jacobi_relative_drift,
+                r.spacecraft_jacobi_drift_j,
             ]);
             cells.extend(&r.loads);
             let cells: Vec<String> = cells.iter().map(|x| format!("{x:.12e}")).collect();
@@ -860,6 +868,10 @@ where
     }
     let jacobi0 = system.reference_jacobi(&refr.state0);
     let coupled0 = samples.first().and_then(|s0| system.coupled_jacobi(s0));
+    let own0 = samples
+        .first()
+        .and_then(|s0| system.coupled_jacobi_parts(s0))
+        .filter(|_| result.rectifications.is_empty());
     let mut un321 = Unwrapper::<3>::new();
     let mut un323 = Unwrapper::<3>::new();
     let rows = samples
@@ -875,6 +887,7 @@ where
                 None
             };
             let coupled = coupled0.zip(system.coupled_jacobi(smp));
+            let own = own0.zip(system.coupled_jacobi_parts(smp));
             Row {
                 t_s: smp.t,
                 revolutions: period_s.map_or(f64::NAN, |p| smp.t / p),
@@ -888,6 +901,8 @@ where
                 euler_norm_error: euler_norm_error(root, M::JOINTS, &smp.q),
                 reference_jacobi_drift: jacobi.map_or(f64::NAN, |(a, b)| b - a),
                 coupled_jacobi_relative_drift: coupled.map_or(f64::NAN, |(a, b)| (b - a) / a.abs()),
+                spacecraft_jacobi_drift_j: own
+                    .map_or(f64::NAN, |(a, b)| b.spacecraft - a.spacecraft),
                 loads: load_outputs(system, smp).into_iter().map(|o| o.2).collect(),
             }
         })
@@ -1034,6 +1049,7 @@ fn summarize<const NQ: usize, const NU: usize>(
         max_euler_norm_error: max_abs(trajectory, |r| r.euler_norm_error).unwrap_or(0.0),
         max_reference_jacobi_drift: max_abs(trajectory, |r| r.reference_jacobi_drift),
         max_coupled_jacobi_relative_drift: max_abs(trajectory, |r| r.coupled_jacobi_relative_drift),
+        max_spacecraft_jacobi_drift_j: max_abs(trajectory, |r| r.spacecraft_jacobi_drift_j),
         accepted_steps: stats.accepted,
         rejected_steps: stats.rejected,
         rhs_evaluations: stats.evaluations,

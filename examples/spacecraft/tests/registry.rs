@@ -1,7 +1,8 @@
 //! The template spacecraft through the registry, as a user flies it: the scenario file runs,
 //! `kane derivative` answers for it, and the coupled Jacobi integral of the five-body model is
-//! conserved (an independent check of the derived equations: J is computed from the body
-//! kinematics and mass properties alone, never from the equations of motion).
+//! conserved, its spacecraft part J - M J_O too (an independent check of the derived
+//! equations: J is computed from the body kinematics and mass properties alone, never from the
+//! equations of motion).
 
 use std::path::Path;
 use std::process::Command;
@@ -38,6 +39,15 @@ fn without_damping_the_scenario_conserves_the_jacobi_integral() {
     // model; the drift is integration error.
     let drift = sm.max_coupled_jacobi_relative_drift.unwrap();
     assert!(drift < 1e-10, "coupled Jacobi drift {drift:e}");
+    // J is the orbit's to 3e-12 here (1.3e9 J against the swings' and springs' 4e-3 J), so
+    // the spacecraft's own part J - M J_O is what sees the joints: conserved up to integration
+    // error and the work of the MacCullagh force the model omits (~1e-9 J); a spring energy
+    // left out of J, or a wrong spring force, would move it by ~1e-3 J.
+    let energy = report.trajectory.series(|r| r.spacecraft_jacobi_drift_j);
+    let own = sm.max_spacecraft_jacobi_drift_j.unwrap();
+    println!("spacecraft part of J: drift {own:e} J");
+    assert!(own < 1e-7, "spacecraft part of J drifts by {own:e} J");
+    assert_eq!(energy[0], 0.0);
     assert!(sm.max_euler_norm_error < 1e-9);
     // The undamped panel keeps swinging about its deployed angle within its initial 5 deg.
     let theta_p = report.trajectory.series(|r| r.joints[0]);
