@@ -242,10 +242,11 @@ fn floating_five_body_tree_matches_lagrange() {
     }
 }
 
-#[test]
-fn two_body_matches_lagrange() {
+/// two_body with offsets in every direction at frame rate `omega`, and the same bodies as a
+/// Lagrange tree.
+fn two_body_and_tree(omega: f64) -> (TwoBody, Tree) {
     let model = TwoBody {
-        omega: 0.1,
+        omega,
         m_b: 100.0,
         m_r: 40.0,
         ib1: 30.0,
@@ -263,11 +264,17 @@ fn two_body_matches_lagrange() {
     };
     let tree = Tree {
         floating: true,
-        omega: 0.1,
+        omega,
         masses: vec![100.0, 40.0],
         inertias: vec![[30.0, 35.0, 12.0], [8.0, 9.0, 4.0]],
         links: vec![Link::revolute(0, 2, [0.1, -0.2, 1.5], [0.05, 0.1, 0.8])],
     };
+    (model, tree)
+}
+
+#[test]
+fn two_body_matches_lagrange() {
+    let (model, tree) = two_body_and_tree(0.1);
     check(&model, &tree, 3, "two_body");
 }
 
@@ -457,30 +464,7 @@ fn coupled_two_body_right_hand_side_matches_lagrange_with_gravity_written_out() 
     use kane_runtime::loads::{primaries, Environment};
 
     let omega = omega_rad_s();
-    let model = TwoBody {
-        omega,
-        m_b: 100.0,
-        m_r: 40.0,
-        ib1: 30.0,
-        ib2: 35.0,
-        ib3: 12.0,
-        ir1: 8.0,
-        ir2: 9.0,
-        ir3: 4.0,
-        s1: 0.1,
-        s2: -0.2,
-        s3: 1.5,
-        j1: 0.05,
-        j2: 0.1,
-        j3: 0.8,
-    };
-    let tree = Tree {
-        floating: true,
-        omega,
-        masses: vec![100.0, 40.0],
-        inertias: vec![[30.0, 35.0, 12.0], [8.0, 9.0, 4.0]],
-        links: vec![Link::revolute(0, 2, [0.1, -0.2, 1.5], [0.05, 0.1, 0.8])],
-    };
+    let (model, tree) = two_body_and_tree(omega);
     let environment = Environment {
         gravity_gradient: true,
         sail: None,
