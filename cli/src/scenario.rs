@@ -119,17 +119,34 @@ pub enum ReferenceSpec {
 /// `reference` as read: every field of every kind, so that a value of the wrong type is
 /// reported at its own key (`reference.az_km`), which serde cannot do inside an enum chosen by
 /// a tag; [`ReferenceSpec`]'s conversion then checks that the kind has its fields and no others.
+/// A key given as `null` counts as given (`Some(None)`), so it is checked like any other.
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ReferenceFields {
     kind: ReferenceKind,
-    point: Option<String>,
-    branch: Option<String>,
-    az_km: Option<f64>,
-    ay_km: Option<f64>,
-    ac: Option<f64>,
-    state: Option<Vec<f64>>,
-    period: Option<f64>,
+    #[serde(default, deserialize_with = "given")]
+    point: Option<Option<String>>,
+    #[serde(default, deserialize_with = "given")]
+    branch: Option<Option<String>>,
+    #[serde(default, deserialize_with = "given")]
+    az_km: Option<Option<f64>>,
+    #[serde(default, deserialize_with = "given")]
+    ay_km: Option<Option<f64>>,
+    #[serde(default, deserialize_with = "given")]
+    ac: Option<Option<f64>>,
+    #[serde(default, deserialize_with = "given")]
+    state: Option<Option<Vec<f64>>>,
+    #[serde(default, deserialize_with = "given")]
+    period: Option<Option<f64>>,
+}
+
+/// A key that is present, `null` included.
+fn given<'de, D, T>(d: D) -> Result<Option<Option<T>>, D::Error>
+where
+    D: serde::Deserializer<'de>,
+    T: Deserialize<'de>,
+{
+    Option::<T>::deserialize(d).map(Some)
 }
 
 /// The kinds of reference.
@@ -166,24 +183,27 @@ impl TryFrom<ReferenceFields> for ReferenceSpec {
                 allowed.join(", ")
             ));
         }
-        let missing = |key: &str| format!("a {kind} reference needs `{key}`");
+        fn needs<T>(kind: &str, key: &str, v: Option<Option<T>>) -> Result<T, String> {
+            v.flatten()
+                .ok_or_else(|| format!("a {kind} reference needs `{key}`"))
+        }
         Ok(match f.kind {
             ReferenceKind::Halo => ReferenceSpec::Halo {
-                point: f.point.ok_or_else(|| missing("point"))?,
-                branch: f.branch.ok_or_else(|| missing("branch"))?,
-                az_km: f.az_km.ok_or_else(|| missing("az_km"))?,
+                point: needs(kind, "point", f.point)?,
+                branch: needs(kind, "branch", f.branch)?,
+                az_km: needs(kind, "az_km", f.az_km)?,
             },
             ReferenceKind::Lyapunov => ReferenceSpec::Lyapunov {
-                point: f.point.ok_or_else(|| missing("point"))?,
-                ay_km: f.ay_km.ok_or_else(|| missing("ay_km"))?,
+                point: needs(kind, "point", f.point)?,
+                ay_km: needs(kind, "ay_km", f.ay_km)?,
             },
             ReferenceKind::Sail => ReferenceSpec::Sail {
-                point: f.point.ok_or_else(|| missing("point"))?,
-                ac: f.ac.ok_or_else(|| missing("ac"))?,
+                point: needs(kind, "point", f.point)?,
+                ac: needs(kind, "ac", f.ac)?,
             },
             ReferenceKind::State => ReferenceSpec::State {
-                state: f.state.ok_or_else(|| missing("state"))?,
-                period: f.period,
+                state: needs(kind, "state", f.state)?,
+                period: f.period.flatten(),
             },
         })
     }

@@ -200,8 +200,9 @@ pub struct Summary {
     pub max_reference_jacobi_drift: Option<f64>,
     /// Largest |J - J0| / |J0| of the coupled Jacobi integral (conservative scenarios only).
     pub max_coupled_jacobi_relative_drift: Option<f64>,
-    /// Largest drift of the spacecraft's own part of J, J - M J_O (J; conservative scenarios
-    /// without rectifications): what J's drift cannot show, the attitude's and joints'.
+    /// Largest drift of the spacecraft's own part of J, J - M J_O (J; conservative scenarios,
+    /// up to the first rectification): see `CoupledSystem::coupled_jacobi_parts` for what it
+    /// resolves.
     pub max_spacecraft_jacobi_drift_j: Option<f64>,
     /// Accepted integrator steps.
     pub accepted_steps: usize,
@@ -870,8 +871,9 @@ where
     let coupled0 = samples.first().and_then(|s0| system.coupled_jacobi(s0));
     let own0 = samples
         .first()
-        .and_then(|s0| system.coupled_jacobi_parts(s0))
-        .filter(|_| result.rectifications.is_empty());
+        .and_then(|s0| system.coupled_jacobi_parts(s0));
+    // A rectification re-bases the reference, and with it the split of J.
+    let rebased = |t: f64| result.rectifications.first().is_some_and(|&r| t >= r);
     let mut un321 = Unwrapper::<3>::new();
     let mut un323 = Unwrapper::<3>::new();
     let rows = samples
@@ -887,7 +889,9 @@ where
                 None
             };
             let coupled = coupled0.zip(system.coupled_jacobi(smp));
-            let own = own0.zip(system.coupled_jacobi_parts(smp));
+            let own = own0
+                .zip(system.coupled_jacobi_parts(smp))
+                .filter(|_| !rebased(smp.t));
             Row {
                 t_s: smp.t,
                 revolutions: period_s.map_or(f64::NAN, |p| smp.t / p),

@@ -127,6 +127,14 @@ fn bad_scenario_files_name_the_key() {
             "`ay_km` is not a key of a halo reference (its keys: point, branch, az_km)",
         ),
         (
+            edit("\"az_km\": 5000", "\"az_km\": 5000, \"period\": null"),
+            "`period` is not a key of a halo reference",
+        ),
+        (
+            edit("\"az_km\": 5000", "\"az_km\": null"),
+            "a halo reference needs `az_km`",
+        ),
+        (
             edit(
                 "\"branch\": \"northern\",\n    \"az_km\": 5000",
                 "\"branch\": \"northern\"",

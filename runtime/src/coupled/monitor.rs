@@ -5,8 +5,10 @@
 //! - the reference's Jacobi constant (natural references only);
 //! - the coupled system's Jacobi integral
 //!   `J = T - Omega a3 . H + V`, with T the kinetic energy and H the angular momentum about the
-//!   barycenter, both inertial, and V the Earth and Moon potential of the bodies to second order
-//!   (point masses plus MacCullagh's term) plus the joint springs' potential. In the rotating
+//!   barycenter, both inertial, and V the Earth and Moon potential of the bodies (point masses,
+//!   plus MacCullagh's second-order term when the gravity-gradient torque is applied) plus the
+//!   joint springs' potential, also split into the reference point's part and the
+//!   spacecraft's own ([`CoupledSystem::coupled_jacobi_parts`]). In the rotating
 //!   frame the potential does not depend
 //!   on time, so J is an integral of the motion (the Jacobi constant of the whole spacecraft)
 //!   whenever the loads are gravity and gravity gradient about a natural reference and no joint
@@ -78,11 +80,21 @@ where
     /// everything else: m v^O . nu + m |nu|^2 / 2 + omega . I omega / 2, minus Omega a3 . (m
     /// (r^O x nu + rho x v^O + rho x nu) + C I omega), plus m GM (1/|d| - 1/|r|) of each primary
     /// formed as m GM rho . (2 d + rho) / (|d| |r| (|d| + |r|)) (no cancellation), MacCullagh's
-    /// term and the springs. J_O is conserved by a natural reference; J - M J_O then is too, and
-    /// the reference's own integration error, which moves M J_O by ~1e-13 of 3e8 J, enters it
-    /// only through the bodies' velocities relative to O (nu against v^O: 1e-4 and less). So
-    /// the spacecraft's part resolves its attitude, joints and springs (energies from 1e-11 J
-    /// up), which J itself, rounded at 1e-8 J, cannot.
+    /// term (with the gravity-gradient torque) and the springs. J_O is conserved by a natural
+    /// reference; J - M J_O then is too, and the reference's own integration error, which moves
+    /// M J_O by ~1e-13 of 3e8 J, enters it only through the bodies' velocities relative to O
+    /// (nu against v^O: 1e-4 and less). Where it resolves the attitude, joints and springs,
+    /// which J itself (one unit in the last place of 3.3e8 J is 6e-8 J) cannot, and where not:
+    /// - it also holds the first-order terms of G*'s motion relative to O (M v^O . nu_G and the
+    ///   tidal potential: 2.7e3 J at |delta| = 36 km), so away from O its drift follows the
+    ///   translation's integration error (`atol_translation`);
+    /// - with the gravity-gradient torque, the model applies the second-order potential as a
+    ///   torque only, and the omitted force's work gives it a floor that tolerances do not
+    ///   lower: 2e-9 J for the rigid body about the Az = 70 000 km halo, 4e-9 J for the paper's
+    ///   rods about Az = 500 km, 2.6e-7 J for them about Az = 50 000 km;
+    /// - under point-mass gravity alone, near O, it is conserved to integration error (tumbling
+    ///   rods: 3e-9 J of a 1.7e-2 J part at rtol 1e-12; test
+    ///   `the_spacecraft_part_of_the_jacobi_integral_exposes_its_attitude_dynamics`).
     pub fn coupled_jacobi_parts(&self, s: &Sample<NQ, NU>) -> Option<JacobiParts> {
         if !self.is_conservative() {
             return None;

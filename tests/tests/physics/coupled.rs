@@ -134,7 +134,7 @@ fn the_spacecraft_part_of_the_jacobi_integral_exposes_its_attitude_dynamics() {
     // rotation) with gravity only, whose loads are the gradient of the point-mass potential:
     // the part is then conserved to integration error, falling with the tolerance. With the
     // gravity-gradient torque it is not, by the work of the MacCullagh force the model omits
-    // (a few 1e-9 J, docs of `CoupledSystem::coupled_jacobi_parts`), so that case is left out.
+    // (4e-9 J for these rods, `CoupledSystem::coupled_jacobi_parts`), so that case is left out.
     let point_masses = Environment {
         gravity_gradient: false,
         ..Environment::default()

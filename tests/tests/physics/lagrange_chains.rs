@@ -495,7 +495,7 @@ fn coupled_two_body_right_hand_side_matches_lagrange_with_gravity_written_out() 
         // checked against double-double evaluation): a plain f64 difference of the two
         // accelerations would carry an absolute error of ~1e-18 m/s^2 per body, which the
         // bodies' differential pull (1e-11 m/s^2 across the 1.5 m between them, the force part of
-        // the gravity gradient) turns into ~1e-7 of the rotational rows.
+        // the gravity gradient) turns into 2e-8 of the rotational rows.
         let gravity_difference = |p: Vector3<f64>| -> Vector3<f64> {
             primaries()
                 .iter()
