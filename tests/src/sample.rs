@@ -30,6 +30,19 @@ impl Sample {
         ]
     }
 
+    /// A nondimensional CR3BP state near L1 (x within 0.01 of 0.8369, |z| < 0.05, speeds up to
+    /// 0.1): where the coupled checks place their reference point.
+    pub fn near_l1(&mut self) -> [f64; 6] {
+        [
+            0.8369 + self.range(-0.01, 0.01),
+            self.range(-0.01, 0.01),
+            self.range(-0.05, 0.05),
+            self.range(-0.01, 0.01),
+            self.range(-0.1, 0.1),
+            self.range(-0.01, 0.01),
+        ]
+    }
+
     /// Unit Euler parameters of a random rotation of moderate size.
     pub fn euler_parameters(&mut self) -> [f64; 4] {
         let v = self.vec3(0.6);

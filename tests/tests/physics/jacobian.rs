@@ -463,14 +463,7 @@ fn check_coupled<M, const NQ: usize, const NU: usize, const NB: usize, const NX:
     let mut worst = [0.0f64; 4];
     let mut checked = 0;
     while checked < states {
-        let reference = SVector::<f64, 6>::from([
-            0.8369 + rng.range(-0.01, 0.01),
-            rng.range(-0.01, 0.01),
-            rng.range(-0.05, 0.05),
-            rng.range(-0.01, 0.01),
-            rng.range(-0.1, 0.1),
-            rng.range(-0.01, 0.01),
-        ]);
+        let reference = SVector::<f64, 6>::from(rng.near_l1());
         // Spacecraft rates (0.01 rad/s): u' is then a sum of terms of similar size, so its
         // rounding error, which the differences divide by the step, stays near eps |u'|.
         let (mut q, u) = random_state::<NQ, NU, NB, 0, M>(&mut rng);

@@ -477,14 +477,7 @@ fn coupled_two_body_right_hand_side_matches_lagrange_with_gravity_written_out() 
     .unwrap();
     let mut rng = Sample::new(12);
     for case in 0..5 {
-        let reference = State::from([
-            0.8369 + rng.range(-0.01, 0.01),
-            rng.range(-0.01, 0.01),
-            rng.range(-0.05, 0.05),
-            rng.range(-0.01, 0.01),
-            rng.range(-0.1, 0.1),
-            rng.range(-0.01, 0.01),
-        ]);
+        let reference = State::from(rng.near_l1());
         let (mut x, xd) = random_lagrange_state(&mut rng, &tree);
         for v in x.iter_mut().take(3) {
             *v *= 200.0; // B* up to 10 km from O
