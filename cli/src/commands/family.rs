@@ -10,7 +10,7 @@ use kane_runtime::constants::L_STAR_KM;
 use kane_runtime::cr3bp::continuation::Curve;
 use kane_runtime::cr3bp::{
     halo_curve, halo_member, lyapunov_curve, member_of_size, sail_curve, Branch, Cr3bp,
-    LibrationPoint, PeriodicOrbit, ReferenceTrajectory,
+    LibrationPoint, OrbitKind, PeriodicOrbit, ReferenceTrajectory,
 };
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -309,13 +309,13 @@ pub(crate) fn prepare_outputs(
 
 fn family_csv(orbits: &[(f64, PeriodicOrbit)], label: &str) -> String {
     let mut out = format!(
-        "member,{label},x0,y0,z0,vx0,vy0,vz0,period,period_days,jacobi,stability_index,ay_km,az_km,ac,closure_error\n"
+        "member,{label},x0,y0,z0,vx0,vy0,vz0,period,period_days,jacobi,stability_index,ay_km,az_km,ac,closure_error,jacobi_drift\n"
     );
     for (i, (size, o)) in orbits.iter().enumerate() {
         let s = o.state0;
         let _ = writeln!(
             out,
-            "{i},{size},{},{},{},{},{},{},{},{},{},{},{},{},{},{:e}",
+            "{i},{size},{},{},{},{},{},{},{},{},{},{},{},{},{},{:e},{}",
             s[0],
             s[1],
             s[2],
@@ -329,7 +329,13 @@ fn family_csv(orbits: &[(f64, PeriodicOrbit)], label: &str) -> String {
             o.max_abs_y * L_STAR_KM,
             o.max_abs_z * L_STAR_KM,
             o.ac,
-            o.closure_error
+            o.closure_error,
+            // Along a sail orbit the Jacobi constant is not an integral: left empty.
+            if o.kind == OrbitKind::Sail {
+                String::new()
+            } else {
+                format!("{:e}", o.jacobi_drift)
+            }
         );
     }
     out

@@ -87,6 +87,14 @@ fn family_writes_csv_and_png() {
     );
     let text = std::fs::read_to_string(&csv).unwrap();
     assert_eq!(text.lines().count(), 4);
+    // Every member's Jacobi constant holds along its period (natural orbits): 1e-12 is a
+    // thousand times the drift measured (DOP853 at the corrector's tolerance).
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let col = header.iter().position(|h| *h == "jacobi_drift").unwrap();
+    for row in text.lines().skip(1) {
+        let drift: f64 = row.split(',').nth(col).unwrap().parse().unwrap();
+        assert!(drift < 1e-12, "{row}");
+    }
     assert!(std::fs::metadata(&png).unwrap().len() > 1000);
     std::fs::remove_dir_all(&dir).ok();
 }
