@@ -28,10 +28,12 @@ pub enum Error {
         problem: String,
     },
     /// A model name nobody registered.
-    #[error("unknown model `{name}`; registered models: {known}")]
+    #[error("unknown model `{name}`; registered models: {known}{hint}")]
     UnknownModel {
         /// The name asked for.
         name: String,
+        /// `; did you mean `x`?` for a registered name close to it, or nothing.
+        hint: String,
         /// The registered names.
         known: String,
     },
@@ -46,12 +48,14 @@ pub enum Error {
         expected: String,
     },
     /// A parameter the model does not have.
-    #[error("model `{model}` has no parameter `{key}` (expected: {expected})")]
+    #[error("model `{model}` has no parameter `{key}` (expected: {expected}){hint}")]
     UnknownParameter {
         /// The model's registered name.
         model: String,
         /// The unknown parameter.
         key: String,
+        /// `; did you mean `x`?` for a parameter close to it, or nothing.
+        hint: String,
         /// Every parameter the input must give.
         expected: String,
     },
@@ -167,15 +171,48 @@ pub fn parse_json<T: serde::de::DeserializeOwned>(text: &str, what: &str) -> Res
     let mut de = serde_json::Deserializer::from_str(text);
     let value = serde_path_to_error::deserialize(&mut de).map_err(|e| {
         let path = e.path().to_string();
-        let inner = e.into_inner();
+        let inner = with_suggestion(&e.into_inner().to_string());
         json(if path == "." {
-            inner.to_string()
+            inner
         } else {
             format!("key `{path}`: {inner}")
         })
     })?;
     de.end().map_err(|e| json(e.to_string()))?;
     Ok(value)
+}
+
+/// `; did you mean `x`?` when one of `candidates` is close to `name`, otherwise nothing.
+pub fn did_you_mean<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> String {
+    kane_names::closest(name, candidates)
+        .map_or(String::new(), |c| format!("; did you mean `{c}`?"))
+}
+
+/// serde's "unknown field `duraton`, expected one of `name`, ..., `duration`" (or "unknown
+/// variant") with "; did you mean `duration`?" added when a candidate is close.
+fn with_suggestion(message: &str) -> String {
+    let quoted = |text: &str| -> Vec<String> {
+        text.split('`')
+            .skip(1)
+            .step_by(2)
+            .map(str::to_string)
+            .collect()
+    };
+    let Some(rest) = ["unknown field `", "unknown variant `"]
+        .iter()
+        .find_map(|head| message.split_once(head).map(|(_, rest)| rest))
+    else {
+        return message.to_string();
+    };
+    let Some((name, tail)) = rest.split_once('`') else {
+        return message.to_string();
+    };
+    let candidates = tail
+        .split_once("expected")
+        .map(|(_, c)| quoted(c))
+        .unwrap_or_default();
+    let hint = did_you_mean(name, candidates.iter().map(String::as_str));
+    format!("{message}{hint}")
 }
 
 impl Error {

@@ -196,6 +196,7 @@ impl Registry {
             .find(|m| m.name == name)
             .ok_or_else(|| Error::UnknownModel {
                 name: name.to_string(),
+                hint: crate::error::did_you_mean(name, self.models.iter().map(|m| m.name)),
                 known: self.names().join(", "),
             })
     }

@@ -160,6 +160,7 @@ where
         return Err(Error::UnknownParameter {
             model: name.into(),
             key: key.clone(),
+            hint: crate::error::did_you_mean(key, keys.iter().copied()),
             expected,
         });
     }

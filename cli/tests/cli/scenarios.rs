@@ -101,7 +101,26 @@ fn bad_scenario_files_name_the_key() {
         good.replacen(from, to, 1)
     };
     let cases = [
-        (edit("\"duration\"", "\"duraton\""), "duraton"),
+        (
+            edit("\"duration\"", "\"duraton\""),
+            "unknown field `duraton`, expected one of",
+        ),
+        (
+            edit("\"duration\"", "\"duraton\""),
+            "; did you mean `duration`?",
+        ),
+        (
+            edit("\"kind\": \"two_body\"", "\"kind\": \"two_bdy\""),
+            "; did you mean `two_body`?",
+        ),
+        (
+            edit("\"m_b\": 100.0", "\"m_bb\": 100.0"),
+            "has no parameter `m_bb` (expected: m_b, m_r, ib1, ib2, ib3, ir1, ir2, ir3, s1, s2, s3, j1, j2, j3); did you mean `m_b`?",
+        ),
+        (
+            edit("\"kind\": \"halo\"", "\"kind\": \"hallo\""),
+            "did you mean `halo`?",
+        ),
         (
             edit("\"az_km\": 5000", "\"az_km\": 5000, \"ax_km\": 1"),
             "ax_km",

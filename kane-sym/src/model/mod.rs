@@ -2,7 +2,7 @@
 
 pub mod analyse;
 pub mod declare;
-pub mod suggest;
+pub use kane_names as suggest;
 pub mod syntax;
 
 use syn::Ident;

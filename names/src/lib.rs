@@ -1,5 +1,6 @@
 //! "Did you mean ...?" for misspelt names: the closest candidate by edit distance, offered only
-//! when it is close enough to be a plausible typo.
+//! when it is close enough to be a plausible typo. Shared by the model language's compile
+//! errors (`kane-sym`) and the command line's messages (`kane-cli`).
 
 /// Optimal-string-alignment distance: insertions, deletions, substitutions and transpositions of
 /// adjacent characters each cost 1 (so `to_chlid` is one step from `to_child`).
