@@ -184,8 +184,9 @@ pub fn parse_json<T: serde::de::DeserializeOwned>(text: &str, what: &str) -> Res
 
 /// `; did you mean `x`?` when one of `candidates` is close to `name`, otherwise nothing.
 pub fn did_you_mean<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> String {
-    kane_names::closest(name, candidates)
-        .map_or(String::new(), |c| format!("; did you mean `{c}`?"))
+    let candidates: Vec<&str> = candidates.into_iter().collect();
+    // No list: the messages list the candidates themselves.
+    kane_names::hint(name, &candidates, 0, |_| String::new())
 }
 
 /// serde's "unknown field `duraton`, expected one of `name`, ..., `duration`" (or "unknown

@@ -167,8 +167,8 @@ where
 }
 
 /// The speed columns of the trajectory table: every generalized speed under its name and unit,
-/// as `initial.joints` names the joints' speeds: `<speed>_rad_s` for the root's angular speeds
-/// and revolute and spherical joints, `<speed>_m_s` for the root's linear speeds and prismatic
+/// `<speed>_rad_s` for the root's angular speeds and revolute and spherical joints (a spherical
+/// joint's three by their own names), `<speed>_m_s` for the root's linear speeds and prismatic
 /// joints (values in SI).
 pub fn speed_columns<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize>(
 ) -> Vec<String>

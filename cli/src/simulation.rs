@@ -868,7 +868,7 @@ where
         samples.push(&result.last);
     }
     let jacobi0 = system.reference_jacobi(&refr.state0);
-    let coupled0 = samples.first().and_then(|s0| system.coupled_jacobi(s0));
+    // J and its split, formed once per sample (J is the sum of the parts).
     let own0 = samples
         .first()
         .and_then(|s0| system.coupled_jacobi_parts(s0));
@@ -888,10 +888,9 @@ where
             } else {
                 None
             };
-            let coupled = coupled0.zip(system.coupled_jacobi(smp));
-            let own = own0
-                .zip(system.coupled_jacobi_parts(smp))
-                .filter(|_| !rebased(smp.t));
+            let parts = own0.zip(system.coupled_jacobi_parts(smp));
+            let coupled = parts.map(|(a, b)| (a.orbit + a.spacecraft, b.orbit + b.spacecraft));
+            let own = parts.filter(|_| !rebased(smp.t));
             Row {
                 t_s: smp.t,
                 revolutions: period_s.map_or(f64::NAN, |p| smp.t / p),

@@ -368,8 +368,9 @@ pub fn header(sweep: &Sweep) -> String {
 pub enum Outcome {
     /// It ran to its end: status `ok`.
     Finished,
-    /// A guard stopped it early (the `stop` column says why; the figures are of what was
-    /// integrated): status `partial`.
+    /// It ended before its end time, as `summary.json`'s `partial` says (a guard, or the
+    /// scenario's own `stop.max_delta_km`; the `stop` column says why, the figures are of what
+    /// was integrated): status `partial`.
     Partial,
     /// It failed (the message is in the `error` column): status `error`.
     Failed(String),
