@@ -63,8 +63,7 @@ fn bad_arguments_exit_non_zero_with_a_message() {
 
 #[test]
 fn family_writes_csv_and_png() {
-    let dir = std::env::temp_dir().join(format!("kane-family-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = super::common::Scratch::new("family");
     let (csv, png) = (dir.join("f.csv"), dir.join("f.png"));
     let out = kane(&[
         "family",

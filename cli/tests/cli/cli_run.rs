@@ -24,8 +24,7 @@ fn short_scenario(dir: &Path, edit: impl Fn(&mut serde_json::Value)) -> String {
 
 #[test]
 fn run_writes_table_summary_and_plots() {
-    let dir = std::env::temp_dir().join(format!("kane-cli-run-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = super::common::Scratch::new("cli-run");
     let scenario = short_scenario(&dir, |_| {});
     let out = dir.join("out");
     let (code, stdout, stderr) = kane(&["run", &scenario, "--out", out.to_str().unwrap()]);
@@ -79,8 +78,7 @@ fn run_writes_table_summary_and_plots() {
 
 #[test]
 fn bad_scenario_is_an_error_naming_the_key() {
-    let dir = std::env::temp_dir().join(format!("kane-cli-run-bad-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = super::common::Scratch::new("cli-run-bad");
     let scenario = short_scenario(&dir, |v| {
         v["initial"]["joints"]["u4_rad_s"] = serde_json::json!("fast")
     });

@@ -1,7 +1,9 @@
 //! `kane sweep` end to end: shards merged equal the unsharded table byte for byte, a failing run
 //! is a row with its error, and bad sweep files are errors naming the key.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
+
+use super::common::Scratch;
 
 /// Exit code, stdout and stderr of `kane args` (within the shared time limit).
 fn kane(args: &[&str]) -> (i32, String, String) {
@@ -10,9 +12,8 @@ fn kane(args: &[&str]) -> (i32, String, String) {
 }
 
 /// A scratch folder with a short base scenario and a sweep file over it.
-fn scratch(name: &str, sweep: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("kane-sweep-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+fn scratch(name: &str, sweep: &str) -> Scratch {
+    let dir = Scratch::new(&format!("sweep-{name}"));
     let base = std::fs::read_to_string(
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/v1_rigid_az5000_perturbed.json"),
     )
@@ -30,7 +31,7 @@ fn path(dir: &Path, name: &str) -> String {
 }
 
 /// Runs `sweep` in a scratch folder: the folder, exit code, stdout, stderr and the table.
-fn sweep_table(name: &str, sweep: &str) -> (PathBuf, i32, String, String, String) {
+fn sweep_table(name: &str, sweep: &str) -> (Scratch, i32, String, String, String) {
     let dir = scratch(name, sweep);
     let table = path(&dir, "t.csv");
     let (code, out, err) = kane(&["sweep", &path(&dir, "sweep.json"), "--out", &table]);

@@ -1,14 +1,12 @@
 //! The time-series and orbit-projection plots: each kind is drawn into a temporary directory and
 //! must produce a non-trivial PNG.
 
+use super::common::Scratch;
 use kane_cli::plot::{plot_orbit_projections, plot_series, plot_stacked, PlotError, Series};
 use std::f64::consts::TAU;
-use std::path::PathBuf;
 
-fn out_dir(test: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("kane-plots-{}-{test}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+fn out_dir(test: &str) -> Scratch {
+    Scratch::new(&format!("plots-{test}"))
 }
 
 /// Width and height from the PNG header.

@@ -89,12 +89,46 @@ pub fn run(args: &[&str]) -> Outcome {
     run_with(args, "", Duration::from_secs(120))
 }
 
-/// A fresh scratch directory for one test.
-pub fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("kane-rel-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+/// A fresh scratch directory for one test, removed when the test passes and kept (its path
+/// printed) when it fails, for a look at what the program wrote.
+pub struct Scratch(PathBuf);
+
+impl Scratch {
+    /// `kane-<name>-<pid>` in the system's temporary directory, emptied first.
+    pub fn new(name: &str) -> Scratch {
+        let dir = std::env::temp_dir().join(format!("kane-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        Scratch(dir)
+    }
+}
+
+impl std::ops::Deref for Scratch {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl AsRef<Path> for Scratch {
+    fn as_ref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        if std::thread::panicking() {
+            eprintln!("kept the failed test's files in {}", self.0.display());
+        } else {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
+}
+
+/// A fresh scratch directory for one reliability test (see [`Scratch`]).
+pub fn scratch(name: &str) -> Scratch {
+    Scratch::new(&format!("rel-{name}"))
 }
 
 /// The repository's scenario `name` as JSON.
