@@ -70,6 +70,11 @@ where
         .collect()
 }
 
+/// Times `derivatives` and `derivatives_prepared` over the records. The result is left in memory
+/// and its address handed to `black_box`, as the anchor's harness leaves its output array; handing
+/// over the value itself would copy it to a second place on the stack, with loads that straddle
+/// the stores just made (a store-forwarding stall the anchor does not pay: 0.05 of the anchor for
+/// rigid_body, and 2.7x for vector code storing its lanes in pieces).
 fn ring<M, const NQ: usize, const NU: usize, const NB: usize>(
     c: &mut Criterion,
     name: &str,
@@ -82,10 +87,10 @@ fn ring<M, const NQ: usize, const NU: usize, const NB: usize>(
         b.iter(|| {
             let k = &cases[i & 63];
             i = i.wrapping_add(1);
-            black_box(
-                k.model
-                    .derivatives(black_box(&k.q), black_box(&k.u), |_| k.loads),
-            )
+            let r = k
+                .model
+                .derivatives(black_box(&k.q), black_box(&k.u), |_| k.loads);
+            black_box(&r);
         })
     });
     // The same with each record's parameter-only quantities prepared once, as an integrator
@@ -94,12 +99,13 @@ fn ring<M, const NQ: usize, const NU: usize, const NB: usize>(
         b.iter(|| {
             let k = &cases[i & 63];
             i = i.wrapping_add(1);
-            black_box(k.model.derivatives_prepared(
+            let r = k.model.derivatives_prepared(
                 black_box(&k.constants),
                 black_box(&k.q),
                 black_box(&k.u),
                 |_| k.loads,
-            ))
+            );
+            black_box(&r);
         })
     });
 }
@@ -120,6 +126,13 @@ fn benches(c: &mut Criterion) {
     #[cfg(target_arch = "x86_64")]
     if is_x86_feature_detected!("avx2") {
         hand_vectorised(c, &rigid);
+    }
+    #[cfg(target_arch = "x86_64")]
+    if is_x86_feature_detected!("avx2")
+        && is_x86_feature_detected!("avx512f")
+        && is_x86_feature_detected!("avx512vl")
+    {
+        hand_vectorised_by_value(c, &rigid);
     }
 }
 
@@ -172,6 +185,47 @@ fn hand_vectorised(c: &mut Criterion, rigid: &[Case<RigidBody, 7, 6, 1>]) {
                 )
             };
             black_box(&out);
+        })
+    });
+}
+
+/// The hand-vectorised right-hand side behind kane's present interface (`SVector`s in and out),
+/// checked against the generated code first: what that interface costs vector code.
+#[cfg(target_arch = "x86_64")]
+fn hand_vectorised_by_value(c: &mut Criterion, rigid: &[Case<RigidBody, 7, 6, 1>]) {
+    use hand_simd::Prepared;
+    let prepared: Vec<Prepared> = rigid
+        .iter()
+        .map(|k| Prepared::new(k.model.m, k.model.i1, k.model.i2, k.model.i3, k.model.omega))
+        .collect();
+    for (k, (case, p)) in rigid.iter().zip(&prepared).enumerate() {
+        let (qd, ud) = case
+            .model
+            .derivatives_prepared(&case.constants, &case.q, &case.u, |_| case.loads);
+        // SAFETY: AVX2, AVX-512F and AVX-512VL were detected.
+        let (x, y) = unsafe { hand_simd::rhs_by_value(&case.q, &case.u, &case.loads, p) };
+        let scale = qd.amax().max(ud.amax());
+        assert!(
+            (qd - x).amax() <= 1e-12 * scale && (ud - y).amax() <= 1e-12 * scale,
+            "record {k}"
+        );
+    }
+    let mut i = 0usize;
+    c.bench_function("anchor_states/rigid_body_rhs_hand_avx2_by_value", |b| {
+        b.iter(|| {
+            let k = i & 63;
+            i = i.wrapping_add(1);
+            let case = &rigid[k];
+            // SAFETY: as above.
+            let r = unsafe {
+                hand_simd::rhs_by_value(
+                    black_box(&case.q),
+                    black_box(&case.u),
+                    &case.loads,
+                    &prepared[k],
+                )
+            };
+            black_box(&r);
         })
     });
 }

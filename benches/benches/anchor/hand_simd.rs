@@ -9,6 +9,9 @@
 
 use std::arch::x86_64::*;
 
+use kane_runtime::nalgebra::SVector;
+use kane_runtime::Loads;
+
 /// Values per record (the anchor's layout): q (7), u (6), m, i1, i2, i3, Omega, F (3), M (3).
 pub const STRIDE: usize = 24;
 
@@ -48,12 +51,68 @@ const ZXY: i32 = lanes(2, 0, 1, 3);
 #[target_feature(enable = "avx2")]
 #[inline]
 pub unsafe fn rhs(r: *const f64, p: &Prepared, out: *mut f64) {
-    let e = _mm256_loadu_pd(r); // e1 e2 e3 e4
-    let g = _mm256_loadu_pd(r.add(4)); // g1 g2 g3 .
-    let w = _mm256_loadu_pd(r.add(7)); // u1 u2 u3 .
-    let v = _mm256_loadu_pd(r.add(10)); // u5 u6 u7 .
-    let f = _mm256_loadu_pd(r.add(18)); // F .
-    let m = _mm256_loadu_pd(r.add(21)); // M .
+    let [ed, gd, ur, vd] = in_lanes(
+        [
+            _mm256_loadu_pd(r),         // e1 e2 e3 e4
+            _mm256_loadu_pd(r.add(4)),  // g1 g2 g3 .
+            _mm256_loadu_pd(r.add(7)),  // u1 u2 u3 .
+            _mm256_loadu_pd(r.add(10)), // u5 u6 u7 .
+            _mm256_loadu_pd(r.add(18)), // F .
+            _mm256_loadu_pd(r.add(21)), // M .
+        ],
+        p,
+    );
+    _mm256_storeu_pd(out, ed);
+    _mm256_storeu_pd(out.add(4), gd);
+    _mm256_storeu_pd(out.add(7), ur);
+    _mm256_storeu_pd(out.add(10), vd);
+}
+
+/// The same behind kane's present interface: q and u read from their `SVector`s and the loads
+/// from their `Vector3`s (masked loads, none past an end), q' and u' returned as `SVector`s of 7
+/// and 6 (each 3-vector stored as two values and one). What this costs against [`rhs`] is the
+/// price of that interface to vector code (README, Performance).
+///
+/// # Safety
+/// AVX2, AVX-512F and AVX-512VL must be available.
+#[target_feature(enable = "avx2,avx512f,avx512vl")]
+#[inline]
+pub unsafe fn rhs_by_value(
+    q: &SVector<f64, 7>,
+    u: &SVector<f64, 6>,
+    loads: &Loads<1>,
+    p: &Prepared,
+) -> (SVector<f64, 7>, SVector<f64, 6>) {
+    let three = |x: *const f64| _mm256_maskz_loadu_pd(0b0111, x);
+    let [ed, gd, ur, vd] = in_lanes(
+        [
+            _mm256_loadu_pd(q.as_ptr()),
+            three(q.as_ptr().add(4)),
+            three(u.as_ptr()),
+            three(u.as_ptr().add(3)),
+            three(loads.force[0].as_ptr()),
+            three(loads.torque[0].as_ptr()),
+        ],
+        p,
+    );
+    let mut qd = SVector::<f64, 7>::zeros();
+    let mut ud = SVector::<f64, 6>::zeros();
+    let store3 = |x: *mut f64, y: __m256d| {
+        _mm_storeu_pd(x, _mm256_castpd256_pd128(y));
+        _mm_store_sd(x.add(2), _mm256_extractf128_pd::<1>(y));
+    };
+    _mm256_storeu_pd(qd.as_mut_ptr(), ed);
+    store3(qd.as_mut_ptr().add(4), gd);
+    store3(ud.as_mut_ptr(), ur);
+    store3(ud.as_mut_ptr().add(3), vd);
+    (qd, ud)
+}
+
+/// e', g', the rotational and the translational u' from e, g, omega^{ab}, v, F and M, each a
+/// 3-vector in lanes 0..2 (e in all four).
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn in_lanes([e, g, w, v, f, m]: [__m256d; 6], p: &Prepared) -> [__m256d; 4] {
     let two = _mm256_set1_pd(2.0);
     let om = _mm256_set1_pd(p.omega);
     let e3 = _mm256_permute4x64_pd::<{ lanes(2, 2, 2, 2) }>(e);
@@ -149,8 +208,5 @@ pub unsafe fn rhs(r: *const f64, p: &Prepared, out: *mut f64) {
         _mm256_mul_pd(f, _mm256_load_pd(p.inv_m.as_ptr())),
         w_cross_v,
     );
-    _mm256_storeu_pd(out, ed);
-    _mm256_storeu_pd(out.add(4), gd);
-    _mm256_storeu_pd(out.add(7), ur);
-    _mm256_storeu_pd(out.add(10), vd);
+    [ed, gd, ur, vd]
 }
