@@ -245,3 +245,36 @@ impl Error {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::parse_json;
+
+    /// Every number in a scenario, request or sweep file is the double nearest its decimal (as
+    /// Python, C's strtod and Rust's `str::parse` read it), so a value means the same double in
+    /// every tool that reads the file. serde_json's default parser can be a unit in the last
+    /// place off; its `float_roundtrip` feature makes it exact. These decimals are ones it got
+    /// wrong (the first a figure kane itself wrote to summary.json and read back 1 ulp off),
+    /// and shortest round-trip forms of awkward doubles.
+    #[test]
+    fn numbers_parse_to_the_nearest_double() {
+        for text in [
+            "1.7896165993117125e-16",
+            "0.012150585609624",
+            "2.6616995272150692e-6",
+            "0.8369151323643023",
+            "1.0000000000000002",
+            "9007199254740993",
+            "2.2250738585072011e-308",
+            "4.9406564584124654e-324",
+            "1.7976931348623157e308",
+            "0.30000000000000004",
+            "123456789.12345679",
+            "-7.083e-3",
+        ] {
+            let read: Vec<f64> = parse_json(&format!("[{text}]"), "test").unwrap();
+            let want: f64 = text.parse().unwrap();
+            assert_eq!(read[0].to_bits(), want.to_bits(), "{text}");
+        }
+    }
+}

@@ -318,7 +318,7 @@ fn field(text: &str) -> String {
 }
 
 /// The summary figures of a run, as table columns.
-const FIGURES: [&str; 13] = [
+const FIGURES: [&str; 15] = [
     "stop",
     "final_time_s",
     "max_delta_km",
@@ -327,14 +327,16 @@ const FIGURES: [&str; 13] = [
     "zeta_min_deg",
     "zeta_max_deg",
     "max_euler_norm_error",
+    "max_reference_jacobi_drift",
     "max_coupled_jacobi_relative_drift",
+    "max_spacecraft_jacobi_drift_j",
     "accepted_steps",
     "rejected_steps",
     "rhs_evaluations",
     "rectifications",
 ];
 
-fn figures(s: &Summary) -> [String; 13] {
+fn figures(s: &Summary) -> [String; 15] {
     let num = |x: f64| format!("{x:.17e}");
     [
         field(&s.stop),
@@ -345,8 +347,10 @@ fn figures(s: &Summary) -> [String; 13] {
         num(s.extremes_deg.zeta[0]),
         num(s.extremes_deg.zeta[1]),
         num(s.max_euler_norm_error),
+        s.max_reference_jacobi_drift.map_or(String::new(), num),
         s.max_coupled_jacobi_relative_drift
             .map_or(String::new(), num),
+        s.max_spacecraft_jacobi_drift_j.map_or(String::new(), num),
         s.accepted_steps.to_string(),
         s.rejected_steps.to_string(),
         s.rhs_evaluations.to_string(),

@@ -76,7 +76,6 @@ fn shards_merged_equal_the_unsharded_table_byte_for_byte() {
     let (code, _, err) = kane(&["sweep", "merge", &shards[0], &shards[2], "--out", &merged]);
     assert_eq!(code, 1);
     assert!(err.contains("run 1 is missing"), "{err}");
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
@@ -95,7 +94,28 @@ fn a_failing_run_is_a_row_with_its_error() {
         "{}",
         rows[2]
     );
-    std::fs::remove_dir_all(&dir).ok();
+    // The ok row's figures are its run's summary: the same scenario run alone gives them.
+    let run = path(&dir, "alone");
+    let (code, _, err) = kane(&["run", &path(&dir, "base.json"), "--out", &run, "--no-plots"]);
+    assert_eq!(code, 0, "{err}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("alone/summary.json")).unwrap())
+            .unwrap();
+    let header: Vec<&str> = rows[0].split(',').collect();
+    let cell = |row: &str, name: &str| {
+        let k = header.iter().position(|h| *h == name).unwrap();
+        row.split(',').nth(k).unwrap().to_string()
+    };
+    for name in [
+        "max_delta_km",
+        "max_reference_jacobi_drift",
+        "max_coupled_jacobi_relative_drift",
+        "max_spacecraft_jacobi_drift_j",
+    ] {
+        let want = summary[name].as_f64().unwrap();
+        assert_eq!(cell(rows[1], name).parse::<f64>().unwrap(), want, "{name}");
+        assert_eq!(cell(rows[2], name), "", "{name} of the failed run");
+    }
 }
 
 #[test]
@@ -126,7 +146,6 @@ fn a_run_stopped_by_a_guard_is_partial_and_a_sweep_of_failures_is_an_error() {
     let text = std::fs::read_to_string(&table).unwrap();
     let failed = text.lines().skip(1).filter(|l| l.contains(",error,"));
     assert_eq!(failed.count(), 2, "{text}");
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
@@ -167,7 +186,6 @@ fn bad_sweep_files_name_the_key() {
             err.starts_with("error: ") && err.contains(want),
             "{want}: {err}"
         );
-        std::fs::remove_dir_all(&dir).ok();
     }
     let (code, _, err) = kane(&["sweep", "x.json", "--out", "t.csv", "--shard", "4/3"]);
     assert_eq!(code, 2, "clap rejects a bad shard: {err}");
