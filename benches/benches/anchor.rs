@@ -14,6 +14,9 @@ use kane_runtime::{KaneModel, Loads};
 #[cfg(target_arch = "x86_64")]
 #[path = "anchor/hand_simd.rs"]
 mod hand_simd;
+#[path = "shared/mod.rs"]
+mod shared;
+use shared::keep;
 
 /// One record: the model with its parameters (and their constants), the state and the loads.
 struct Case<M: KaneModel<NQ, NU, NB>, const NQ: usize, const NU: usize, const NB: usize> {
@@ -70,11 +73,8 @@ where
         .collect()
 }
 
-/// Times `derivatives` and `derivatives_prepared` over the records. The result is left in memory
-/// and its address handed to `black_box`, as the anchor's harness leaves its output array; handing
-/// over the value itself would copy it to a second place on the stack, with loads that straddle
-/// the stores just made (a store-forwarding stall the anchor does not pay: 0.05 of the anchor for
-/// rigid_body, and 2.7x for vector code storing its lanes in pieces).
+/// Times `derivatives` and `derivatives_prepared` over the records, each result kept where it
+/// was written ([`keep`]).
 fn ring<M, const NQ: usize, const NU: usize, const NB: usize>(
     c: &mut Criterion,
     name: &str,
@@ -87,10 +87,10 @@ fn ring<M, const NQ: usize, const NU: usize, const NB: usize>(
         b.iter(|| {
             let k = &cases[i & 63];
             i = i.wrapping_add(1);
-            let r = k
-                .model
-                .derivatives(black_box(&k.q), black_box(&k.u), |_| k.loads);
-            black_box(&r);
+            keep(
+                k.model
+                    .derivatives(black_box(&k.q), black_box(&k.u), |_| k.loads),
+            );
         })
     });
     // The same with each record's parameter-only quantities prepared once, as an integrator
@@ -99,13 +99,12 @@ fn ring<M, const NQ: usize, const NU: usize, const NB: usize>(
         b.iter(|| {
             let k = &cases[i & 63];
             i = i.wrapping_add(1);
-            let r = k.model.derivatives_prepared(
+            keep(k.model.derivatives_prepared(
                 black_box(&k.constants),
                 black_box(&k.q),
                 black_box(&k.u),
                 |_| k.loads,
-            );
-            black_box(&r);
+            ));
         })
     });
 }
@@ -217,15 +216,14 @@ fn hand_vectorised_by_value(c: &mut Criterion, rigid: &[Case<RigidBody, 7, 6, 1>
             i = i.wrapping_add(1);
             let case = &rigid[k];
             // SAFETY: as above.
-            let r = unsafe {
+            keep(unsafe {
                 hand_simd::rhs_by_value(
                     black_box(&case.q),
                     black_box(&case.u),
                     &case.loads,
                     &prepared[k],
                 )
-            };
-            black_box(&r);
+            });
         })
     });
 }

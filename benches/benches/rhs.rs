@@ -5,6 +5,10 @@
 //! `cargo bench -p kane-benches --bench rhs`
 use std::hint::black_box;
 
+#[path = "shared/mod.rs"]
+mod shared;
+use shared::keep;
+
 use criterion::{criterion_group, criterion_main, Criterion};
 use kane_models::{RigidBody, TwoBody};
 use kane_runtime::constants::omega_rad_s;
@@ -36,24 +40,28 @@ fn bench<const NQ: usize, const NU: usize, const NB: usize, M: KaneModel<NQ, NU,
     };
     let mut g = c.benchmark_group(name);
     g.bench_function("qdot", |b| {
-        b.iter(|| black_box(&model).qdot(black_box(&q), black_box(&u)))
+        b.iter(|| keep(black_box(&model).qdot(black_box(&q), black_box(&u))))
     });
     g.bench_function("mass_matrix", |b| {
-        b.iter(|| black_box(&model).mass_matrix(black_box(&q)))
+        b.iter(|| keep(black_box(&model).mass_matrix(black_box(&q))))
     });
     g.bench_function("forcing", |b| {
-        b.iter(|| black_box(&model).forcing(black_box(&q), black_box(&u), black_box(&loads)))
+        b.iter(|| keep(black_box(&model).forcing(black_box(&q), black_box(&u), black_box(&loads))))
     });
     g.bench_function("derivatives (A, w, solve, qdot)", |b| {
-        b.iter(|| black_box(&model).derivatives(black_box(&q), black_box(&u), |_| black_box(loads)))
+        b.iter(|| {
+            keep(black_box(&model).derivatives(black_box(&q), black_box(&u), |_| black_box(loads)))
+        })
     });
     g.bench_function(
         "jacobian (values, dq'/d(q,u), du'/d(q,u), du'/d(loads))",
         |b| {
             b.iter(|| {
-                black_box(&model).derivatives_with_jacobian(black_box(&q), black_box(&u), |_, _| {
-                    (black_box(loads), None)
-                })
+                keep(black_box(&model).derivatives_with_jacobian(
+                    black_box(&q),
+                    black_box(&u),
+                    |_, _| (black_box(loads), None),
+                ))
             })
         },
     );
@@ -79,18 +87,18 @@ fn coupled(c: &mut Criterion) {
     let y: SVector<f64, 21> = system.join(&reference, &q, &u).unwrap();
     let mut g = c.benchmark_group("coupled_two_body");
     g.bench_function("rhs (reference, loads, derivatives)", |b| {
-        b.iter(|| black_box(&system).rhs(black_box(0.0), black_box(&y)))
+        b.iter(|| keep(black_box(&system).rhs(black_box(0.0), black_box(&y))))
     });
     g.bench_function(
         "jacobian (loads and their Jacobian chained, reference held)",
         |b| {
             b.iter(|| {
-                black_box(&system).derivatives_with_jacobian(
+                keep(black_box(&system).derivatives_with_jacobian(
                     black_box(0.0),
                     black_box(&reference),
                     black_box(&q),
                     black_box(&u),
-                )
+                ))
             })
         },
     );
