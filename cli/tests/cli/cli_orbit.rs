@@ -95,5 +95,4 @@ fn family_writes_csv_and_png() {
         assert!(drift < 1e-12, "{row}");
     }
     assert!(std::fs::metadata(&png).unwrap().len() > 1000);
-    std::fs::remove_dir_all(&dir).ok();
 }

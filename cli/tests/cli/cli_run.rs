@@ -73,7 +73,6 @@ fn run_writes_table_summary_and_plots() {
             "{png}"
         );
     }
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -91,5 +90,4 @@ fn bad_scenario_is_an_error_naming_the_key() {
     let (code, _, stderr) = kane(&["run", "no-such-file.json", "--out", "x"]);
     assert_eq!(code, 1);
     assert!(stderr.contains("cannot read no-such-file.json"), "{stderr}");
-    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -94,7 +94,6 @@ fn map_writes_its_table_and_plot() {
     let stable = rows.iter().filter(|r| r[7] == "true").count();
     assert!(stable > 40 && stable < 200, "{stable} stable cells");
     assert!(std::fs::read(&png).unwrap().starts_with(b"\x89PNG"));
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -153,7 +152,6 @@ fn family_writes_members_with_symplectic_multipliers() {
     assert_eq!(rows[0][col("az_km")], 500.0);
     assert_eq!(rows[2][col("pitch_rate_guess")], 4.8);
     assert!(std::fs::read(&png).unwrap().starts_with(b"\x89PNG"));
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -280,7 +278,6 @@ fn bad_input_is_one_error_line_and_nothing_written() {
         }
         assert!(!csv.exists() && !txt.exists(), "{args:?} wrote a file");
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -331,5 +328,4 @@ fn a_branch_without_a_first_member_is_reported_and_the_others_written() {
     let rows: Vec<&str> = table.lines().skip(1).collect();
     assert_eq!(rows.len(), 1);
     assert!(rows[0].starts_with("0,4.8,0,500,"), "{}", rows[0]);
-    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -101,21 +101,84 @@ fn a_failing_run_is_a_row_with_its_error() {
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("alone/summary.json")).unwrap())
             .unwrap();
-    let header: Vec<&str> = rows[0].split(',').collect();
-    let cell = |row: &str, name: &str| {
-        let k = header.iter().position(|h| *h == name).unwrap();
-        row.split(',').nth(k).unwrap().to_string()
-    };
-    for name in [
-        "max_delta_km",
-        "max_reference_jacobi_drift",
-        "max_coupled_jacobi_relative_drift",
-        "max_spacecraft_jacobi_drift_j",
-    ] {
-        let want = summary[name].as_f64().unwrap();
-        assert_eq!(cell(rows[1], name).parse::<f64>().unwrap(), want, "{name}");
-        assert_eq!(cell(rows[2], name), "", "{name} of the failed run");
+    let header = cells(rows[0]);
+    let (ok, failed) = (cells(rows[1]), cells(rows[2]));
+    assert!(ok.len() == header.len() && failed.len() == header.len());
+    let cell =
+        |row: &[String], name: &str| row[header.iter().position(|h| h == name).unwrap()].clone();
+    let number = |key: &str| summary[key].as_f64().unwrap();
+    let extreme = |angle: &str, k: usize| summary["extremes_deg"][angle][k].as_f64().unwrap();
+    // Every figure column against its summary key (the rigid body's |delta| is 0 by the model:
+    // its centre of mass rides the reference; the other figures are not).
+    let figures: Vec<(&str, String)> = vec![
+        ("stop", summary["stop"].as_str().unwrap().to_string()),
+        ("final_time_s", format!("{:e}", number("final_time_s"))),
+        ("max_delta_km", format!("{:e}", number("max_delta_km"))),
+        ("theta_min_deg", format!("{:e}", extreme("theta", 0))),
+        ("theta_max_deg", format!("{:e}", extreme("theta", 1))),
+        ("zeta_min_deg", format!("{:e}", extreme("zeta", 0))),
+        ("zeta_max_deg", format!("{:e}", extreme("zeta", 1))),
+        (
+            "max_euler_norm_error",
+            format!("{:e}", number("max_euler_norm_error")),
+        ),
+        (
+            "max_reference_jacobi_drift",
+            format!("{:e}", number("max_reference_jacobi_drift")),
+        ),
+        (
+            "max_coupled_jacobi_relative_drift",
+            format!("{:e}", number("max_coupled_jacobi_relative_drift")),
+        ),
+        (
+            "max_spacecraft_jacobi_drift_j",
+            format!("{:e}", number("max_spacecraft_jacobi_drift_j")),
+        ),
+        ("accepted_steps", summary["accepted_steps"].to_string()),
+        ("rejected_steps", summary["rejected_steps"].to_string()),
+        ("rhs_evaluations", summary["rhs_evaluations"].to_string()),
+        (
+            "rectifications",
+            summary["rectifications_s"]
+                .as_array()
+                .unwrap()
+                .len()
+                .to_string(),
+        ),
+    ];
+    assert_eq!(
+        figures.len(),
+        header.len() - header.iter().position(|h| h == "stop").unwrap()
+    );
+    for (name, want) in &figures {
+        let got = cell(&ok, name);
+        // Numbers compared as doubles: the table writes 17 digits, the summary the shortest.
+        let same = match (got.parse::<f64>(), want.parse::<f64>()) {
+            (Ok(a), Ok(b)) => a.to_bits() == b.to_bits(),
+            _ => &got == want,
+        };
+        assert!(same, "{name}: table {got}, summary {want}");
+        assert_eq!(cell(&failed, name), "", "{name} of the failed run");
     }
+}
+
+/// The cells of a CSV line, quoted fields (`"a, b"`, `""` for a quote) read whole.
+fn cells(line: &str) -> Vec<String> {
+    let (mut out, mut cell, mut quoted) = (Vec::new(), String::new(), false);
+    let mut chars = line.chars().peekable();
+    while let Some(c) = chars.next() {
+        match (c, quoted) {
+            ('"', true) if chars.peek() == Some(&'"') => {
+                cell.push('"');
+                chars.next();
+            }
+            ('"', _) => quoted = !quoted,
+            (',', false) => out.push(std::mem::take(&mut cell)),
+            _ => cell.push(c),
+        }
+    }
+    out.push(cell);
+    out
 }
 
 #[test]

@@ -49,7 +49,7 @@ fn histories() -> (Vec<f64>, [Vec<f64>; 6]) {
 
 #[test]
 fn draws_series_stacked_panels_and_orbit_projections() {
-    let dir = out_dir("kinds");
+    let mut dir = out_dir("kinds");
     let (revs, h) = histories();
     let series = |k: usize, label: &'static str, dashed| Series {
         label,
@@ -152,16 +152,14 @@ fn draws_series_stacked_panels_and_orbit_projections() {
     .unwrap();
     assert_png(&orbit);
 
-    if std::env::var_os("KANE_KEEP_PLOTS").is_none() {
-        std::fs::remove_dir_all(&dir).unwrap();
-    } else {
-        eprintln!("plots kept in {}", dir.display());
+    if std::env::var_os("KANE_KEEP_PLOTS").is_some() {
+        dir.keep();
     }
 }
 
 #[test]
 fn gaps_flat_data_and_bad_input() {
-    let dir = out_dir("edge");
+    let mut dir = out_dir("edge");
     // Non-finite points break the line; a constant series still gets an axis.
     let x: Vec<f64> = (0..200).map(|i| i as f64 * 0.01).collect();
     let mut y: Vec<f64> = x.iter().map(|v| v.sin()).collect();
@@ -231,7 +229,7 @@ fn gaps_flat_data_and_bad_input() {
     let nan = [[f64::NAN; 3]];
     let e = plot_orbit_projections(&p, "nan", &[("n", &nan)]).unwrap_err();
     assert!(matches!(e, PlotError::NoData(_)), "{e}");
-    if std::env::var_os("KANE_KEEP_PLOTS").is_none() {
-        std::fs::remove_dir_all(&dir).unwrap();
+    if std::env::var_os("KANE_KEEP_PLOTS").is_some() {
+        dir.keep();
     }
 }

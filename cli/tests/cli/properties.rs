@@ -258,7 +258,6 @@ proptest! {
         }
         let o = run_with(&args, "", Duration::from_secs(60));
         check_run(&out, &o);
-        let _ = std::fs::remove_dir_all(&dir);
     }
 }
 

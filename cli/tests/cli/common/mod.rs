@@ -90,39 +90,64 @@ pub fn run(args: &[&str]) -> Outcome {
 }
 
 /// A fresh scratch directory for one test, removed when the test passes and kept (its path
-/// printed) when it fails, for a look at what the program wrote.
-pub struct Scratch(PathBuf);
+/// printed) when it fails or [`Scratch::keep`] asks, for a look at what the program wrote.
+pub struct Scratch {
+    dir: PathBuf,
+    keep: bool,
+}
+
+/// The scratch directories in use in this process: two tests given one name would empty each
+/// other's files.
+static IN_USE: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
 
 impl Scratch {
-    /// `kane-<name>-<pid>` in the system's temporary directory, emptied first.
+    /// `kane-<name>-<pid>` in the system's temporary directory, emptied first (a folder left by
+    /// an earlier process of the same id). Panics if another live `Scratch` has the name.
     pub fn new(name: &str) -> Scratch {
         let dir = std::env::temp_dir().join(format!("kane-{name}-{}", std::process::id()));
+        {
+            let mut in_use = IN_USE.lock().unwrap_or_else(|e| e.into_inner());
+            assert!(
+                !in_use.contains(&dir),
+                "two tests use the scratch name {name}"
+            );
+            in_use.push(dir.clone());
+        }
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir).unwrap();
-        Scratch(dir)
+        Scratch { dir, keep: false }
+    }
+
+    /// Keeps the directory after the test, its path printed.
+    pub fn keep(&mut self) {
+        self.keep = true;
     }
 }
 
 impl std::ops::Deref for Scratch {
     type Target = Path;
     fn deref(&self) -> &Path {
-        &self.0
+        &self.dir
     }
 }
 
 impl AsRef<Path> for Scratch {
     fn as_ref(&self) -> &Path {
-        &self.0
+        &self.dir
     }
 }
 
 impl Drop for Scratch {
     fn drop(&mut self) {
         if std::thread::panicking() {
-            eprintln!("kept the failed test's files in {}", self.0.display());
+            eprintln!("kept the failed test's files in {}", self.dir.display());
+        } else if self.keep {
+            eprintln!("kept {}", self.dir.display());
         } else {
-            let _ = std::fs::remove_dir_all(&self.0);
+            let _ = std::fs::remove_dir_all(&self.dir);
         }
+        let mut in_use = IN_USE.lock().unwrap_or_else(|e| e.into_inner());
+        in_use.retain(|d| d != &self.dir);
     }
 }
 
