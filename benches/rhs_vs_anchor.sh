@@ -8,7 +8,7 @@
 # Each round, for rigid_body and then two_body: the anchor's rhs (median of three runs of its
 # bench.c), then kane's `derivatives` and `derivatives_prepared` (criterion, benches/anchor.rs,
 # its median estimate) and, for rigid_body on x86-64 with AVX2, the hand-vectorised bound
-# (benches/anchor/hand_simd.rs) over padded records and, with AVX-512VL, the same behind kane's
+# (benches/anchor/hand_simd.rs) over padded records and the same behind kane's
 # `SVector` interface, all pinned to one core; prints the quartiles of the per-round ratios.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)

@@ -125,12 +125,6 @@ fn benches(c: &mut Criterion) {
     #[cfg(target_arch = "x86_64")]
     if is_x86_feature_detected!("avx2") {
         hand_vectorised(c, &rigid);
-    }
-    #[cfg(target_arch = "x86_64")]
-    if is_x86_feature_detected!("avx2")
-        && is_x86_feature_detected!("avx512f")
-        && is_x86_feature_detected!("avx512vl")
-    {
         hand_vectorised_by_value(c, &rigid);
     }
 }
@@ -201,7 +195,7 @@ fn hand_vectorised_by_value(c: &mut Criterion, rigid: &[Case<RigidBody, 7, 6, 1>
         let (qd, ud) = case
             .model
             .derivatives_prepared(&case.constants, &case.q, &case.u, |_| case.loads);
-        // SAFETY: AVX2, AVX-512F and AVX-512VL were detected.
+        // SAFETY: AVX2 was detected.
         let (x, y) = unsafe { hand_simd::rhs_by_value(&case.q, &case.u, &case.loads, p) };
         let scale = qd.amax().max(ud.amax());
         assert!(
@@ -221,7 +215,7 @@ fn hand_vectorised_by_value(c: &mut Criterion, rigid: &[Case<RigidBody, 7, 6, 1>
                     black_box(&case.q),
                     black_box(&case.u),
                     &case.loads,
-                    &prepared[k],
+                    black_box(&prepared[k]),
                 )
             });
         })

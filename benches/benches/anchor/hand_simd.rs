@@ -42,12 +42,12 @@ const fn lanes(a: i32, b: i32, c: i32, d: i32) -> i32 {
 const YZX: i32 = lanes(1, 2, 0, 3);
 const ZXY: i32 = lanes(2, 0, 1, 3);
 
-/// q' into `out[0..7]` and u' into `out[7..13]` for the record at `r`; reads four values past
-/// the record's loads and writes `out[13..16]`.
+/// q' into `out[0..7]` and u' into `out[7..13]` for the record at `r`; reads one value past
+/// the record (the loads' fourth lane) and writes `out[13]`.
 ///
 /// # Safety
-/// AVX2 must be available; `r` must point at a record followed by at least four readable
-/// values, `out` at 16 writable ones.
+/// AVX2 must be available; `r` must point at a record followed by at least one readable
+/// value, `out` at 14 writable ones.
 #[target_feature(enable = "avx2")]
 #[inline]
 pub unsafe fn rhs(r: *const f64, p: &Prepared, out: *mut f64) {
@@ -69,13 +69,13 @@ pub unsafe fn rhs(r: *const f64, p: &Prepared, out: *mut f64) {
 }
 
 /// The same behind kane's present interface: q and u read from their `SVector`s and the loads
-/// from their `Vector3`s (masked loads, none past an end), q' and u' returned as `SVector`s of 7
-/// and 6 (each 3-vector stored as two values and one). What this costs against [`rhs`] is the
-/// price of that interface to vector code (README, Performance).
+/// from their `Vector3`s (AVX masked loads, which read nothing past an end), q' and u' returned
+/// as `SVector`s of 7 and 6 (each 3-vector stored as two values and one). What this costs
+/// against [`rhs`] is the price of that interface to vector code (README, Performance).
 ///
 /// # Safety
-/// AVX2, AVX-512F and AVX-512VL must be available.
-#[target_feature(enable = "avx2,avx512f,avx512vl")]
+/// AVX2 must be available.
+#[target_feature(enable = "avx2")]
 #[inline]
 pub unsafe fn rhs_by_value(
     q: &SVector<f64, 7>,
@@ -83,7 +83,8 @@ pub unsafe fn rhs_by_value(
     loads: &Loads<1>,
     p: &Prepared,
 ) -> (SVector<f64, 7>, SVector<f64, 6>) {
-    let three = |x: *const f64| _mm256_maskz_loadu_pd(0b0111, x);
+    // Lanes 0..2 (the sign bit of each mask lane selects it); lane 3 reads as zero.
+    let three = |x: *const f64| _mm256_maskload_pd(x, _mm256_set_epi64x(0, -1, -1, -1));
     let [ed, gd, ur, vd] = in_lanes(
         [
             _mm256_loadu_pd(q.as_ptr()),
