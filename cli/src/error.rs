@@ -253,9 +253,10 @@ mod tests {
     /// Every number in a scenario, request or sweep file is the double nearest its decimal (as
     /// Python, C's strtod and Rust's `str::parse` read it), so a value means the same double in
     /// every tool that reads the file. serde_json's default parser can be a unit in the last
-    /// place off; its `float_roundtrip` feature makes it exact. These decimals are ones it got
-    /// wrong (the first a figure kane itself wrote to summary.json and read back 1 ulp off),
-    /// and shortest round-trip forms of awkward doubles.
+    /// place off; its `float_roundtrip` feature makes it exact. Without it, three of these read
+    /// 1 ulp off: `1.7896165993117125e-16` (a figure kane itself wrote to summary.json),
+    /// `2.2250738585072011e-308` and `123456789.12345679`; the others, shortest round-trip forms
+    /// of awkward doubles and constants kane's files hold, guard the rest.
     #[test]
     fn numbers_parse_to_the_nearest_double() {
         for text in [
