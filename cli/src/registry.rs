@@ -14,7 +14,7 @@ use kane_runtime::{KaneModel, ModelSizes, SizeVisitor};
 use crate::derivative::{evaluate, Request, Response};
 use crate::error::Error;
 use crate::scenario::Scenario;
-use crate::simulation::{run_model, Report};
+use crate::simulation::{joint_column_names, run_model, Report};
 
 /// A progress callback: `(t, t_end)` in seconds, after every accepted step.
 pub type Progress<'a> = &'a mut dyn FnMut(f64, f64);
@@ -30,6 +30,8 @@ pub struct RegisteredModel {
     pub run: fn(&Scenario, &[RegisteredLoad], Progress) -> Result<Report, Error>,
     /// Answers a `kane derivative` request.
     pub derivative: fn(&Request) -> Result<Response, Error>,
+    /// The joint columns of its `trajectory.csv` (`beta_deg`), the keys of `joint_extremes`.
+    pub joint_columns: fn() -> Vec<String>,
 }
 
 /// Builds a user load source from the parameters of its `environment.loads` entry (every key
@@ -122,6 +124,7 @@ impl<M: Default + Sync> SizeVisitor<M> for Entries {
             type_name: M::NAME,
             run: run_model::<M, NQ, NU, NB, NA, NX, NS>,
             derivative: evaluate::<M, NQ, NU, NB, NA>,
+            joint_columns: joint_column_names::<M, NQ, NU, NB, NA>,
         }
     }
 }

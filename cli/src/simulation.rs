@@ -2,6 +2,7 @@
 //! state, the tolerances and output times, then the trajectory table of `trajectory.csv` and
 //! the facts of `summary.json`.
 
+use std::collections::BTreeMap;
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
@@ -194,6 +195,10 @@ pub struct Summary {
     pub max_delta_km: f64,
     /// Smallest and largest value of each Euler angle (deg).
     pub extremes_deg: Extremes,
+    /// Smallest and largest value of each joint coordinate, by its `trajectory.csv` column
+    /// (`beta_deg`: deg for a revolute joint, m for a prismatic one, a spherical joint's Euler
+    /// parameters by their names), as integrated (not wrapped).
+    pub joint_extremes: BTreeMap<String, [f64; 2]>,
     /// Largest | |eps| - 1 | over the samples.
     pub max_euler_norm_error: f64,
     /// Largest |C - C0| of the reference (natural references, before any rectification).
@@ -911,7 +916,7 @@ where
         })
         .collect();
     let mut names = ColumnNames::new();
-    let joint_columns = joints.iter().map(|j| names.claim(&j.1, "joint_")).collect();
+    let joint_columns = claim_joint_columns(&mut names, &joints);
     let speed_columns = speed_columns::<M, NQ, NU, NB, NA>()
         .iter()
         .map(|n| names.claim(n, "speed_"))
@@ -931,6 +936,24 @@ where
         load_columns,
         rows,
     }
+}
+
+/// The joint columns' names in `trajectory.csv` (the first the table claims after its fixed
+/// columns, so they depend on the model alone).
+fn claim_joint_columns(names: &mut ColumnNames, joints: &[(usize, String, f64)]) -> Vec<String> {
+    joints.iter().map(|j| names.claim(&j.1, "joint_")).collect()
+}
+
+/// The joint columns of model `M`'s `trajectory.csv`, as every run of it names them.
+pub fn joint_column_names<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize>(
+) -> Vec<String>
+where
+    M: KaneModel<NQ, NU, NB, NA>,
+{
+    claim_joint_columns(
+        &mut ColumnNames::new(),
+        &joint_columns::<M, NQ, NU, NB, NA>(),
+    )
 }
 
 /// Every user load source's outputs at a sample, in source order: (the source's index, name,
@@ -1034,6 +1057,21 @@ fn summarize<const NQ: usize, const NU: usize>(
     for (k, row) in trajectory.rows.iter().enumerate() {
         extremes.include(row, k == 0);
     }
+    let joint_extremes = trajectory
+        .joint_columns
+        .iter()
+        .enumerate()
+        .map(|(k, name)| {
+            let range = trajectory
+                .rows
+                .iter()
+                .map(|r| r.joints[k])
+                .fold([f64::INFINITY, f64::NEG_INFINITY], |[lo, hi], x| {
+                    [lo.min(x), hi.max(x)]
+                });
+            (name.clone(), range)
+        })
+        .collect();
     let stats = result.stats;
     Summary {
         name: s.name.clone(),
@@ -1049,6 +1087,7 @@ fn summarize<const NQ: usize, const NU: usize>(
         final_u: result.last.u.iter().copied().collect(),
         max_delta_km: max_abs(trajectory, |r| r.delta_norm_km).unwrap_or(0.0),
         extremes_deg: extremes,
+        joint_extremes,
         max_euler_norm_error: max_abs(trajectory, |r| r.euler_norm_error).unwrap_or(0.0),
         max_reference_jacobi_drift: max_abs(trajectory, |r| r.reference_jacobi_drift),
         max_coupled_jacobi_relative_drift: max_abs(trajectory, |r| r.coupled_jacobi_relative_drift),

@@ -358,12 +358,28 @@ fn figures(s: &Summary) -> [String; 15] {
     ]
 }
 
-/// The table's header line.
-pub fn header(sweep: &Sweep) -> String {
+/// The columns of one joint coordinate's range: `beta_deg` -> `beta_min_deg`, `beta_max_deg`
+/// (the unit last, as in `theta_min_deg`); a spherical joint's `e1` -> `e1_min`, `e1_max`.
+fn range_columns(joint: &str) -> [String; 2] {
+    ["min", "max"].map(|bound| {
+        match ["_deg", "_m"]
+            .iter()
+            .find_map(|unit| joint.strip_suffix(unit).map(|stem| (stem, unit)))
+        {
+            Some((stem, unit)) => format!("{stem}_{bound}{unit}"),
+            None => format!("{joint}_{bound}"),
+        }
+    })
+}
+
+/// The table's header line: the varied paths, the status, the summary figures, then the range
+/// of each of the model's joint coordinates (`joints`, its `trajectory.csv` columns).
+pub fn header(sweep: &Sweep, joints: &[String]) -> String {
     let mut cols = vec!["run".to_string()];
     cols.extend(sweep.paths().into_iter().map(field));
     cols.extend(["status", "error"].map(String::from));
     cols.extend(FIGURES.map(String::from));
+    cols.extend(joints.iter().flat_map(|j| range_columns(j)));
     cols.join(",")
 }
 
@@ -381,10 +397,15 @@ pub enum Outcome {
 }
 
 /// Runs run `k` and returns its table line (the varied values, the status, the error message
-/// of a failed run, and the summary figures, empty for a failed run) and how it ended.
-/// Wall-clock times are not in the table, so the same run gives the same line wherever and
-/// whenever it runs.
-pub fn run_line(registry: &Registry, sweep: &Sweep, k: usize) -> (String, Outcome) {
+/// of a failed run, and the summary figures and the ranges of `joints`, empty for a failed
+/// run) and how it ended. Wall-clock times are not in the table, so the same run gives the
+/// same line wherever and whenever it runs.
+pub fn run_line(
+    registry: &Registry,
+    sweep: &Sweep,
+    joints: &[String],
+    k: usize,
+) -> (String, Outcome) {
     let mut cells = vec![k.to_string()];
     cells.extend(sweep.values(k).iter().map(|v| format!("{v:.17e}")));
     let outcome = match sweep
@@ -398,6 +419,14 @@ pub fn run_line(registry: &Registry, sweep: &Sweep, k: usize) -> (String, Outcom
                 String::new(),
             ]);
             cells.extend(figures(&report.summary));
+            // Every run of a sweep flies the base's model (the varied values are numbers,
+            // never `model.kind`), so its joints are `joints`.
+            for joint in joints {
+                let range = report.summary.joint_extremes.get(joint);
+                cells.extend(
+                    [0, 1].map(|i| range.map_or(String::new(), |r| format!("{:.17e}", r[i]))),
+                );
+            }
             if partial {
                 Outcome::Partial
             } else {
@@ -408,6 +437,7 @@ pub fn run_line(registry: &Registry, sweep: &Sweep, k: usize) -> (String, Outcom
             let message = e.to_string();
             cells.extend(["error".to_string(), field(&message)]);
             cells.extend(FIGURES.map(|_| String::new()));
+            cells.extend(joints.iter().flat_map(|_| [String::new(), String::new()]));
             Outcome::Failed(message)
         }
     };
@@ -482,6 +512,14 @@ mod tests {
             random,
         };
         Sweep::new(base, spec).unwrap()
+    }
+
+    #[test]
+    fn joint_ranges_put_the_unit_last() {
+        assert_eq!(range_columns("beta_deg"), ["beta_min_deg", "beta_max_deg"]);
+        assert_eq!(range_columns("x_m"), ["x_min_m", "x_max_m"]);
+        assert_eq!(range_columns("e1"), ["e1_min", "e1_max"]);
+        assert_eq!(range_columns("joint_phi_deg")[0], "joint_phi_min_deg");
     }
 
     #[test]

@@ -105,6 +105,12 @@ pub fn run(registry: &Registry, args: Args) -> Result<(), Error> {
     // The table can be written: checked before any run.
     let target = FileTarget::prepare(&out, "--out", Some("csv"))?;
     let sweep = Sweep::load(&file)?;
+    // The model's joint columns, for their ranges (a checked sweep's run 0 is a scenario).
+    let model = sweep.scenario(0)?.model.kind;
+    let joints = (registry
+        .get(&model)
+        .map_err(|e| Error::key("model.kind", e.to_string()))?
+        .joint_columns)();
     let runs = match args.shard {
         Some(s) => shard(sweep.len(), s.index, s.count),
         None => (0..sweep.len()).collect(),
@@ -125,14 +131,14 @@ pub fn run(registry: &Registry, args: Args) -> Result<(), Error> {
     let results: Vec<(String, Outcome)> = pool.install(|| {
         runs.par_iter()
             .map(|&k| {
-                let result = run_line(registry, &sweep, k);
+                let result = run_line(registry, &sweep, &joints, k);
                 bar.inc(1);
                 result
             })
             .collect()
     });
     bar.finish_and_clear();
-    let mut table = header(&sweep);
+    let mut table = header(&sweep, &joints);
     table.push('\n');
     for (line, _) in &results {
         table.push_str(line);

@@ -11,11 +11,16 @@ fn kane(args: &[&str]) -> (i32, String, String) {
     (out.code.unwrap_or(-1), out.stdout, out.stderr)
 }
 
-/// A scratch folder with a short base scenario and a sweep file over it.
+/// A scratch folder with a short base scenario (the rigid body of V.I) and a sweep file over it.
 fn scratch(name: &str, sweep: &str) -> Scratch {
+    scratch_over(name, "v1_rigid_az5000_perturbed", sweep)
+}
+
+/// The same over the repository's scenario `base`, cut to 0.01 revolutions.
+fn scratch_over(name: &str, base: &str, sweep: &str) -> Scratch {
     let dir = Scratch::new(&format!("sweep-{name}"));
     let base = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/v1_rigid_az5000_perturbed.json"),
+        Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../scenarios/{base}.json")),
     )
     .unwrap();
     let mut v: serde_json::Value = serde_json::from_str(&base).unwrap();
@@ -160,6 +165,72 @@ fn a_failing_run_is_a_row_with_its_error() {
         assert!(same, "{name}: table {got}, summary {want}");
         assert_eq!(cell(&failed, name), "", "{name} of the failed run");
     }
+}
+
+#[test]
+fn the_table_has_the_range_of_every_joint() {
+    // The stacked rods: the rotor's angle beta, at two spin rates.
+    let dir = scratch_over(
+        "joints",
+        "v2_rods_az5000_nutation5_spin0p1",
+        r#"{"base": "base.json", "grid": {"initial.joints.u4_rad_s": [0.1, -2]}}"#,
+    );
+    let table = path(&dir, "t.csv");
+    let (code, _, err) = kane(&["sweep", &path(&dir, "sweep.json"), "--out", &table]);
+    assert_eq!(code, 0, "{err}");
+    let text = std::fs::read_to_string(&table).unwrap();
+    let rows: Vec<Vec<String>> = text.lines().map(cells).collect();
+    let column = |name: &str| rows[0].iter().position(|h| h == name).unwrap();
+    let (lo, hi) = (column("beta_min_deg"), column("beta_max_deg"));
+    assert_eq!(hi + 1, rows[0].len(), "the joint ranges come last");
+    // The second run alone: its range against its own trajectory.csv's beta column.
+    let mut base: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("base.json")).unwrap()).unwrap();
+    base["initial"]["joints"]["u4_rad_s"] = serde_json::json!(-2);
+    std::fs::write(dir.join("second.json"), base.to_string()).unwrap();
+    let out = path(&dir, "second");
+    let (code, _, err) = kane(&[
+        "run",
+        &path(&dir, "second.json"),
+        "--out",
+        &out,
+        "--no-plots",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let trajectory = std::fs::read_to_string(dir.join("second/trajectory.csv")).unwrap();
+    let header = cells(trajectory.lines().next().unwrap());
+    let beta = header.iter().position(|h| h == "beta_deg").unwrap();
+    let values: Vec<f64> = trajectory
+        .lines()
+        .skip(1)
+        .map(|l| cells(l)[beta].parse().unwrap())
+        .collect();
+    let (min, max) = values
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+            (a.min(x), b.max(x))
+        });
+    // Spun backwards from 0 deg: it only falls (about -1.2e6 deg in 0.01 rev).
+    assert!(max == 0.0 && min < -1e6, "beta in [{min}, {max}]");
+    let read = |i: usize| rows[2][i].parse::<f64>().unwrap();
+    // The table's 17 digits against the trajectory's 13.
+    assert!(
+        (read(lo) - min).abs() <= 1e-12 * min.abs(),
+        "{} against {min}",
+        read(lo)
+    );
+    assert_eq!(read(hi), max);
+    // And against the run's summary, exactly.
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("second/summary.json")).unwrap())
+            .unwrap();
+    let range = &summary["joint_extremes"]["beta_deg"];
+    assert_eq!(read(lo), range[0].as_f64().unwrap());
+    assert_eq!(read(hi), range[1].as_f64().unwrap());
+    // The first run spins forwards: beta only rises.
+    assert!(
+        rows[1][lo].parse::<f64>().unwrap() == 0.0 && rows[1][hi].parse::<f64>().unwrap() > 0.0
+    );
 }
 
 /// The cells of a CSV line, quoted fields (`"a, b"`, `""` for a quote) read whole.
