@@ -100,12 +100,7 @@ fn a_failing_run_is_a_row_with_its_error() {
         rows[2]
     );
     // The ok row's figures are its run's summary: the same scenario run alone gives them.
-    let run = path(&dir, "alone");
-    let (code, _, err) = kane(&["run", &path(&dir, "base.json"), "--out", &run, "--no-plots"]);
-    assert_eq!(code, 0, "{err}");
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("alone/summary.json")).unwrap())
-            .unwrap();
+    let summary = run_alone(&dir, "base.json", "alone");
     let header = cells(rows[0]);
     let (ok, failed) = (cells(rows[1]), cells(rows[2]));
     assert!(ok.len() == header.len() && failed.len() == header.len());
@@ -188,15 +183,7 @@ fn the_table_has_the_range_of_every_joint() {
         serde_json::from_str(&std::fs::read_to_string(dir.join("base.json")).unwrap()).unwrap();
     base["initial"]["joints"]["u4_rad_s"] = serde_json::json!(-2);
     std::fs::write(dir.join("second.json"), base.to_string()).unwrap();
-    let out = path(&dir, "second");
-    let (code, _, err) = kane(&[
-        "run",
-        &path(&dir, "second.json"),
-        "--out",
-        &out,
-        "--no-plots",
-    ]);
-    assert_eq!(code, 0, "{err}");
+    let summary = run_alone(&dir, "second.json", "second");
     let trajectory = std::fs::read_to_string(dir.join("second/trajectory.csv")).unwrap();
     let header = cells(trajectory.lines().next().unwrap());
     let beta = header.iter().position(|h| h == "beta_deg").unwrap();
@@ -221,9 +208,6 @@ fn the_table_has_the_range_of_every_joint() {
     );
     assert_eq!(read(hi), max);
     // And against the run's summary, exactly.
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("second/summary.json")).unwrap())
-            .unwrap();
     let range = &summary["joint_extremes"]["beta_deg"];
     assert_eq!(read(lo), range[0].as_f64().unwrap());
     assert_eq!(read(hi), range[1].as_f64().unwrap());
@@ -231,6 +215,20 @@ fn the_table_has_the_range_of_every_joint() {
     assert!(
         rows[1][lo].parse::<f64>().unwrap() == 0.0 && rows[1][hi].parse::<f64>().unwrap() > 0.0
     );
+}
+
+/// Runs the scenario `file` of `dir` on its own into `dir/out` and returns its summary.json.
+fn run_alone(dir: &Path, file: &str, out: &str) -> serde_json::Value {
+    let (code, _, err) = kane(&[
+        "run",
+        &path(dir, file),
+        "--out",
+        &path(dir, out),
+        "--no-plots",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let text = std::fs::read_to_string(dir.join(out).join("summary.json")).unwrap();
+    serde_json::from_str(&text).unwrap()
 }
 
 /// The cells of a CSV line, quoted fields (`"a, b"`, `""` for a quote) read whole.
