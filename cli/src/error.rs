@@ -169,17 +169,32 @@ pub fn parse_json<T: serde::de::DeserializeOwned>(text: &str, what: &str) -> Res
         message,
     };
     let mut de = serde_json::Deserializer::from_str(text);
-    let value = serde_path_to_error::deserialize(&mut de).map_err(|e| {
-        let path = e.path().to_string();
-        let inner = with_suggestion(&e.into_inner().to_string());
-        json(if path == "." {
+    let value = serde_path_to_error::deserialize(&mut de).map_err(|e| keyed(e, what))?;
+    de.end().map_err(|e| json(e.to_string()))?;
+    Ok(value)
+}
+
+/// The same for a document already parsed (one a program built, so a message names the key
+/// path alone: a line and column would point into text nobody wrote).
+pub fn parse_value<T: serde::de::DeserializeOwned>(
+    value: serde_json::Value,
+    what: &str,
+) -> Result<T, Error> {
+    serde_path_to_error::deserialize(value).map_err(|e| keyed(e, what))
+}
+
+/// A deserialisation error of `what` with its key path and, for a misspelt name, the nearest.
+fn keyed<E: std::fmt::Display>(e: serde_path_to_error::Error<E>, what: &str) -> Error {
+    let path = e.path().to_string();
+    let inner = with_suggestion(&e.into_inner().to_string());
+    Error::Json {
+        what: what.into(),
+        message: if path == "." {
             inner
         } else {
             format!("key `{path}`: {inner}")
-        })
-    })?;
-    de.end().map_err(|e| json(e.to_string()))?;
-    Ok(value)
+        },
+    }
 }
 
 /// `; did you mean `x`?` when one of `candidates` is close to `name`, otherwise nothing.

@@ -107,13 +107,14 @@ where
                 return Err(Error::key(
                     &path,
                     format!(
-                        "model `{}` has no such joint coordinate or speed (expected: {})",
+                        "model `{}` has no such joint coordinate or speed (expected: {}){}",
                         s.model.kind,
                         if known.is_empty() {
                             "none, it has no joints".to_string()
                         } else {
                             known.join(", ")
-                        }
+                        },
+                        crate::error::did_you_mean(key, known.iter().copied()),
                     ),
                 ));
             }

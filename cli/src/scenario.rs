@@ -20,7 +20,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{parse_json, Error};
+use crate::error::{parse_json, parse_value, Error};
 
 /// A scenario file: the spacecraft, its reference orbit, the initial state, the environment,
 /// how long to fly and what to write.
@@ -524,6 +524,11 @@ impl Scenario {
     /// Parses a scenario; a type error names the key path (`initial.joint.rate_rad_s: ...`).
     pub fn from_json(text: &str) -> Result<Scenario, Error> {
         parse_json(text, "scenario file")
+    }
+
+    /// A scenario from a JSON document a program built (`what` says which: a sweep's run).
+    pub fn from_value(doc: serde_json::Value, what: &str) -> Result<Scenario, Error> {
+        parse_value(doc, what)
     }
 
     /// The scenario as pretty-printed JSON (what `from_json` reads back).

@@ -2,7 +2,6 @@
 //! state, the tolerances and output times, then the trajectory table of `trajectory.csv` and
 //! the facts of `summary.json`.
 
-use std::collections::BTreeMap;
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
@@ -197,8 +196,9 @@ pub struct Summary {
     pub extremes_deg: Extremes,
     /// Smallest and largest value of each joint coordinate, by its `trajectory.csv` column
     /// (`beta_deg`: deg for a revolute joint, m for a prismatic one, a spherical joint's Euler
-    /// parameters by their names), as integrated (not wrapped).
-    pub joint_extremes: BTreeMap<String, [f64; 2]>,
+    /// parameters by their names), as integrated (not wrapped); in the table's column order.
+    #[serde(serialize_with = "as_map")]
+    pub joint_extremes: Vec<(String, [f64; 2])>,
     /// Largest | |eps| - 1 | over the samples.
     pub max_euler_norm_error: f64,
     /// Largest |C - C0| of the reference (natural references, before any rectification).
@@ -223,6 +223,11 @@ pub struct Summary {
     pub steps_per_second: f64,
     /// Evaluations per wall-clock second.
     pub evaluations_per_second: f64,
+}
+
+/// `(name, value)` pairs as a JSON object, in their order.
+fn as_map<S: serde::Serializer>(pairs: &[(String, [f64; 2])], s: S) -> Result<S::Ok, S::Error> {
+    s.collect_map(pairs.iter().map(|(k, v)| (k, v)))
 }
 
 /// `[min, max]` of each Euler angle over a run (deg).
@@ -706,8 +711,11 @@ where
     M: KaneModel<NQ, NU, NB, NA> + Default + Sync,
 {
     let mut model = M::default();
-    configure(&mut model, &s.model.kind, &s.model.params, omega_rad_s())
-        .map_err(|e| Error::key("model.params", e.to_string()))?;
+    configure(&mut model, &s.model.kind, &s.model.params, omega_rad_s()).map_err(|e| match e {
+        // The model's declaration, not its parameters.
+        Error::Coupled(_) => e,
+        e => Error::key("model.params", e.to_string()),
+    })?;
     match s.reference_mode {
         ReferenceMode::Integrated => fly::<M, NQ, NU, NB, NA, NX>(model, s, loads, progress),
         ReferenceMode::Stored => fly::<M, NQ, NU, NB, NA, NS>(model, s, loads, progress),
@@ -1105,6 +1113,22 @@ fn summarize<const NQ: usize, const NU: usize>(
 #[cfg(test)]
 mod tests {
     use super::ColumnNames;
+
+    #[test]
+    fn joint_ranges_are_written_in_the_tables_order() {
+        #[derive(serde::Serialize)]
+        struct Ranges {
+            #[serde(serialize_with = "super::as_map")]
+            joint_extremes: Vec<(String, [f64; 2])>,
+        }
+        let r = Ranges {
+            joint_extremes: vec![("w_deg".into(), [-1.0, 2.0]), ("a_m".into(), [0.0, 0.5])],
+        };
+        assert_eq!(
+            serde_json::to_string(&r).unwrap(),
+            r#"{"joint_extremes":{"w_deg":[-1.0,2.0],"a_m":[0.0,0.5]}}"#
+        );
+    }
 
     #[test]
     fn column_names_never_repeat() {

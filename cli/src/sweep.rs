@@ -299,7 +299,10 @@ impl Sweep {
         for (path, v) in self.paths().into_iter().zip(self.values(k)) {
             set(&mut doc, path, v)?;
         }
-        Scenario::from_json(&doc.to_string())
+        Scenario::from_value(
+            doc,
+            &format!("run {k}'s scenario (the base with the sweep's values)"),
+        )
     }
 }
 
@@ -422,7 +425,12 @@ pub fn run_line(
             // Every run of a sweep flies the base's model (the varied values are numbers,
             // never `model.kind`), so its joints are `joints`.
             for joint in joints {
-                let range = report.summary.joint_extremes.get(joint);
+                let range = report
+                    .summary
+                    .joint_extremes
+                    .iter()
+                    .find(|(name, _)| name == joint)
+                    .map(|(_, r)| r);
                 cells.extend(
                     [0, 1].map(|i| range.map_or(String::new(), |r| format!("{:.17e}", r[i]))),
                 );

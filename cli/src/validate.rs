@@ -5,6 +5,7 @@
 use std::collections::BTreeMap;
 
 use kane_runtime::constants::{EARTH_RADIUS_KM, L_STAR_M, MOON_RADIUS_KM};
+use kane_runtime::coupled::CoupledError;
 use kane_runtime::display::rounded;
 use kane_runtime::loads::primaries;
 use kane_runtime::nalgebra::{DMatrix, SVector, Vector3};
@@ -137,6 +138,35 @@ where
         .collect()
 }
 
+/// A model declared in a frame other than one turning about its 3-axis (inertial, say) is the
+/// coupled simulation's frame error, before any parameter is looked at: its struct's leftover
+/// rate field would otherwise be asked for as a parameter. (A rate given as a number is checked
+/// against `rate` when the coupled system is built.)
+fn frame_turns_about_a3<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize>(
+    rate: f64,
+) -> Result<(), Error>
+where
+    M: KaneModel<NQ, NU, NB, NA>,
+{
+    let found = match M::REFERENCE {
+        ReferenceFrame::Rotating { axis: 3, .. } => return Ok(()),
+        ReferenceFrame::Inertial => [0.0; 3],
+        ReferenceFrame::Rotating { axis, rate: r } => {
+            let mut w = [0.0; 3];
+            w[axis - 1] = match r {
+                FrameRate::Parameter(_) => rate,
+                FrameRate::Literal(r) => r,
+            };
+            w
+        }
+    };
+    Err(Error::Coupled(CoupledError::Frame {
+        model: M::NAME,
+        found,
+        omega: rate,
+    }))
+}
+
 /// Sets the model's parameters from `params` (exactly the keys of [`parameter_keys`]), sets a
 /// rate parameter to `rate` (rad/s), and checks every body's mass properties.
 pub fn configure<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize>(
@@ -148,6 +178,7 @@ pub fn configure<M, const NQ: usize, const NU: usize, const NB: usize, const NA:
 where
     M: KaneModel<NQ, NU, NB, NA>,
 {
+    frame_turns_about_a3::<M, NQ, NU, NB, NA>(rate)?;
     let keys = parameter_keys::<M, NQ, NU, NB, NA>();
     let expected = keys.join(", ");
     if let Some(key) = params.keys().find(|k| !keys.contains(&k.as_str())) {
@@ -199,4 +230,40 @@ where
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+// The test model's rate field is unused on purpose (the macro warns of it as deprecated use).
+#[allow(deprecated)]
+mod tests {
+    use std::collections::BTreeMap;
+
+    use kane_runtime::constants::omega_rad_s;
+    use kane_runtime::kane_model;
+
+    use super::configure;
+
+    /// A spacecraft declared in an inertial frame, its rate field left in the struct.
+    #[kane_model(
+        reference = inertial,
+        root = floating(B, orientation = euler_parameters, angular = [u1, u2, u3], linear = [u4, u5, u6]),
+        body(B, mass = m, inertia = diag(1.0, 2.0, 3.0)),
+    )]
+    struct Inertial {
+        omega: f64,
+        m: f64,
+    }
+
+    #[test]
+    fn a_model_in_the_wrong_frame_is_that_error_not_a_missing_parameter() {
+        let params = BTreeMap::from([("m".to_string(), 10.0)]);
+        let e = configure(&mut Inertial::default(), "inertial", &params, omega_rad_s())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("must be declared in the rotating Earth-Moon frame"),
+            "{e}"
+        );
+        assert!(e.contains("[0.0, 0.0, 0.0]"), "{e}");
+    }
 }

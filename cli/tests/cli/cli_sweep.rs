@@ -296,6 +296,12 @@ fn bad_sweep_files_name_the_key() {
             "model.kind.x",
         ),
         (r#"{"base": "base.json", "gird": {}}"#, "gird"),
+        // A path the scenario format does not have: named by key, with no line and column,
+        // which would point into the scenario the sweep built, not into any file.
+        (
+            r#"{"base": "base.json", "grid": {"modle.params.m": [1, 2]}}"#,
+            "run 0's scenario (the base with the sweep's values): key `modle`: unknown field `modle`, expected one of",
+        ),
         (
             r#"{"base": "base.json", "grid": {"model.params.m": 0.5}}"#,
             "key `grid.model.params.m`: invalid type",
@@ -318,6 +324,7 @@ fn bad_sweep_files_name_the_key() {
             err.starts_with("error: ") && err.contains(want),
             "{want}: {err}"
         );
+        assert!(!err.contains("run 0's scenario") || !err.contains("column"), "{err}");
     }
     let (code, _, err) = kane(&["sweep", "x.json", "--out", "t.csv", "--shard", "4/3"]);
     assert_eq!(code, 2, "clap rejects a bad shard: {err}");

@@ -196,6 +196,10 @@ fn bad_scenario_files_name_the_key() {
             "initial.joints.spin_rad_s",
         ),
         (
+            edit("\"u4_rad_s\": 0.1", "\"u4_rad\": 0.1"),
+            "has no such joint coordinate or speed (expected: beta_deg, u4_rad_s); did you mean `u4_rad_s`?",
+        ),
+        (
             edit("\"u4_rad_s\": 0.1", "\"u4_rad_s\": \"0.1\""),
             "key `initial.joints.u4_rad_s`: a number, or a list of numbers",
         ),

@@ -68,6 +68,34 @@ fn a_reaction_wheel_slew_reaches_its_target_and_writes_the_wheel_momentum() {
         );
     }
     assert!(out.join("loads.png").exists());
+    // summary.json's joint ranges (the wheels' angles), each the range of its column.
+    let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    let ranges: serde_json::Map<String, serde_json::Value> =
+        serde_json::from_str::<serde_json::Value>(&summary).unwrap()["joint_extremes"]
+            .as_object()
+            .unwrap()
+            .clone();
+    let joint_columns: Vec<&str> = header[8..11].to_vec();
+    assert_eq!(
+        ranges.keys().collect::<Vec<_>>(),
+        joint_columns,
+        "{summary}"
+    );
+    for name in joint_columns {
+        let values = rows.iter().map(|r| r[col(name)]);
+        let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+            (a.min(x), b.max(x))
+        });
+        let range = &ranges[name];
+        assert!(
+            (range[0].as_f64().unwrap() - lo).abs() <= 1e-11 * lo.abs().max(1.0),
+            "{name}"
+        );
+        assert!(
+            (range[1].as_f64().unwrap() - hi).abs() <= 1e-11 * hi.abs().max(1.0),
+            "{name}"
+        );
+    }
 }
 
 #[test]
