@@ -320,6 +320,12 @@ fn field(text: &str) -> String {
     }
 }
 
+/// A number of the table: the shortest decimal that reads back as the same double (`2e0`,
+/// `1.2417e1`), in scientific form so that tiny and huge figures stay short.
+fn number(x: f64) -> String {
+    format!("{x:e}")
+}
+
 /// The summary figures of a run, as table columns.
 const FIGURES: [&str; 15] = [
     "stop",
@@ -340,20 +346,20 @@ const FIGURES: [&str; 15] = [
 ];
 
 fn figures(s: &Summary) -> [String; 15] {
-    let num = |x: f64| format!("{x:.17e}");
     [
         field(&s.stop),
-        num(s.final_time_s),
-        num(s.max_delta_km),
-        num(s.extremes_deg.theta[0]),
-        num(s.extremes_deg.theta[1]),
-        num(s.extremes_deg.zeta[0]),
-        num(s.extremes_deg.zeta[1]),
-        num(s.max_euler_norm_error),
-        s.max_reference_jacobi_drift.map_or(String::new(), num),
+        number(s.final_time_s),
+        number(s.max_delta_km),
+        number(s.extremes_deg.theta[0]),
+        number(s.extremes_deg.theta[1]),
+        number(s.extremes_deg.zeta[0]),
+        number(s.extremes_deg.zeta[1]),
+        number(s.max_euler_norm_error),
+        s.max_reference_jacobi_drift.map_or(String::new(), number),
         s.max_coupled_jacobi_relative_drift
-            .map_or(String::new(), num),
-        s.max_spacecraft_jacobi_drift_j.map_or(String::new(), num),
+            .map_or(String::new(), number),
+        s.max_spacecraft_jacobi_drift_j
+            .map_or(String::new(), number),
         s.accepted_steps.to_string(),
         s.rejected_steps.to_string(),
         s.rhs_evaluations.to_string(),
@@ -410,7 +416,7 @@ pub fn run_line(
     k: usize,
 ) -> (String, Outcome) {
     let mut cells = vec![k.to_string()];
-    cells.extend(sweep.values(k).iter().map(|v| format!("{v:.17e}")));
+    cells.extend(sweep.values(k).iter().map(|&v| number(v)));
     let outcome = match sweep
         .scenario(k)
         .and_then(|s| registry.run(&s, &mut |_, _| {}))
@@ -431,9 +437,7 @@ pub fn run_line(
                     .iter()
                     .find(|(name, _)| name == joint)
                     .map(|(_, r)| r);
-                cells.extend(
-                    [0, 1].map(|i| range.map_or(String::new(), |r| format!("{:.17e}", r[i]))),
-                );
+                cells.extend([0, 1].map(|i| range.map_or(String::new(), |r| number(r[i]))));
             }
             if partial {
                 Outcome::Partial

@@ -152,7 +152,8 @@ fn a_failing_run_is_a_row_with_its_error() {
     );
     for (name, want) in &figures {
         let got = cell(&ok, name);
-        // Numbers compared as doubles: the table writes 17 digits, the summary the shortest.
+        // Numbers compared as doubles: the table writes scientific form (`5e3`), the summary
+        // plain decimals (`5000.0`).
         let same = match (got.parse::<f64>(), want.parse::<f64>()) {
             (Ok(a), Ok(b)) => a.to_bits() == b.to_bits(),
             _ => &got == want,
@@ -200,7 +201,7 @@ fn the_table_has_the_range_of_every_joint() {
     // Spun backwards from 0 deg: it only falls (about -1.2e6 deg in 0.01 rev).
     assert!(max == 0.0 && min < -1e6, "beta in [{min}, {max}]");
     let read = |i: usize| rows[2][i].parse::<f64>().unwrap();
-    // The table's 17 digits against the trajectory's 13.
+    // The table's exact double against the trajectory's 13 digits.
     assert!(
         (read(lo) - min).abs() <= 1e-12 * min.abs(),
         "{} against {min}",
