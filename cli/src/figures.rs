@@ -73,14 +73,16 @@ impl Curves {
 }
 
 /// Angle figures for a set of runs: 3-2-1 in one stacked PNG, 3-2-3 in another, |delta|, and
-/// the orbit projections. `dashed[k]` draws run k dashed.
+/// the orbit projections. `dashed[k]` draws run k dashed. A single run has no legend: its
+/// name is the title's.
 pub fn figures(curves: &[Curves], dashed: &[bool], out: &Path, title: &str) -> Result<(), Error> {
+    let legend = curves.len() > 1;
     let series = |pick: &dyn Fn(&Curves) -> &Vec<f64>| -> Vec<Series> {
         curves
             .iter()
             .zip(dashed)
             .map(|(c, &d)| Series {
-                label: &c.label,
+                label: if legend { &c.label } else { "" },
                 x: &c.x,
                 y: pick(c),
                 dashed: d,
@@ -117,7 +119,7 @@ pub fn figures(curves: &[Curves], dashed: &[bool], out: &Path, title: &str) -> R
     )?;
     let tracks: Vec<(&str, &[[f64; 3]])> = curves
         .iter()
-        .map(|c| (c.label.as_str(), &c.track[..]))
+        .map(|c| (if legend { c.label.as_str() } else { "" }, &c.track[..]))
         .collect();
     plot_orbit_projections(
         &out.join("orbit.png"),

@@ -840,7 +840,12 @@ pub fn plot_projections(path: &Path, title: &str, tracks: &[Track]) -> Result<()
         .map(|t| t.label.chars().count())
         .max()
         .unwrap_or(0);
-    let legend_width = (60 + 9 * longest as u32).clamp(120, 420);
+    // No labels (a single run, named by the title): no legend column.
+    let legend_width = if longest == 0 {
+        0
+    } else {
+        (60 + 9 * longest as u32).clamp(120, 420)
+    };
     let root = BitMapBackend::new(path, (1440 + legend_width, 560)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
     let root = titled(&root, title, 24).map_err(err)?;
@@ -914,8 +919,11 @@ pub fn plot_projections(path: &Path, title: &str, tracks: &[Track]) -> Result<()
                 .map_err(|e| err(e.to_string()))?;
         }
     }
-    let entries: Vec<(&str, RGBColor, bool)> =
-        tracks.iter().map(|t| (t.label, t.color, false)).collect();
+    let entries: Vec<(&str, RGBColor, bool)> = tracks
+        .iter()
+        .filter(|t| !t.label.is_empty())
+        .map(|t| (t.label, t.color, false))
+        .collect();
     draw_legend_list(&legend, &entries, 70).map_err(err)?;
     root.present().map_err(|e| err(e.to_string()))?;
     Ok(())

@@ -151,6 +151,16 @@ fn draws_series_stacked_panels_and_orbit_projections() {
     )
     .unwrap();
     assert_png(&orbit);
+    let labelled = png_size(&orbit).0;
+    // One unlabelled track (a single run, named by the title): no legend column.
+    let single = dir.join("single.png");
+    plot_orbit_projections(&single, "One halo", &[("", &a)]).unwrap();
+    assert_png(&single);
+    assert_eq!(
+        png_size(&single).0,
+        1440,
+        "against {labelled} with the legend"
+    );
 
     if std::env::var_os("KANE_KEEP_PLOTS").is_some() {
         dir.keep();
