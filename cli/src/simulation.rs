@@ -1035,7 +1035,7 @@ pub fn stop_text(stop: &StopReason) -> String {
             step_s,
             projected,
         } => format!(
-            "the run crawls: at t = {t:.1} s its steps average {} s, so the rest would take about {} steps, more than {} times tolerances.max_steps",
+            "the run crawls: at t = {t:.1} s its steps average {} s, so the rest would take about {} steps, more than {} times tolerances.max_steps (fast or growing motion does this: a stiff or negative spring, an unstable controller, a rate or angle in the wrong unit; check those, or raise tolerances.max_steps)",
             rounded(step_s),
             rounded(projected),
             kane_runtime::coupled::simulate::CRAWL_FACTOR

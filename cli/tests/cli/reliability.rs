@@ -289,6 +289,35 @@ fn the_step_budget_writes_a_partial_result() {
     assert_complete_table(&out);
 }
 
+#[test]
+fn a_run_that_crawls_stops_and_says_what_to_check() {
+    // The rotor at 1e4 rad/s (a speed meant in rpm, say) needs steps of well under a
+    // millisecond: a revolution would take some 1e10 of them, which the guard sees after its
+    // first window of steps.
+    let dir = scratch("crawl");
+    let mut v = short_scenario();
+    v["initial"]["joints"]["u4_rad_s"] = serde_json::json!(1e4);
+    v["duration"] = serde_json::json!({"revolutions": 1});
+    v["tolerances"] = serde_json::json!({"max_steps": 50000});
+    let scenario = write_scenario(&dir, "s", &v);
+    let out = dir.join("out");
+    let o = run(&[
+        "run",
+        &scenario,
+        "--out",
+        out.to_str().unwrap(),
+        "--no-plots",
+    ]);
+    assert_eq!(o.code, Some(3), "{o:?}");
+    let line = o.error_line();
+    assert!(
+        line.contains("the run crawls") && line.contains("wrong unit"),
+        "{o:?}"
+    );
+    assert_eq!(summary(&out)["partial"], true);
+    assert_complete_table(&out);
+}
+
 // ---- Physics guards ----
 
 #[test]
