@@ -75,6 +75,16 @@ pub enum Error {
         /// Its mass (kg).
         value: f64,
     },
+    /// A joint's spring with a negative stiffness (a sign slip: a spring stores energy).
+    #[error("the spring on joint coordinate `{coordinate}` has a negative stiffness, {} {unit}: a spring stores energy, so its `spring` must not be negative", rounded(*.stiffness))]
+    Spring {
+        /// The joint coordinate's name.
+        coordinate: String,
+        /// Its stiffness, from the springs' energy (N m/rad or N/m).
+        stiffness: f64,
+        /// `N m/rad` or `N/m`.
+        unit: &'static str,
+    },
     /// Principal inertias that no body can have.
     #[error("principal inertias of body {body} ({}, {}, {}) kg m^2 violate the triangle inequality", rounded(*.i1), rounded(*.i2), rounded(*.i3))]
     Triangle {

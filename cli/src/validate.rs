@@ -9,7 +9,7 @@ use kane_runtime::coupled::CoupledError;
 use kane_runtime::display::rounded;
 use kane_runtime::loads::primaries;
 use kane_runtime::nalgebra::{DMatrix, SVector, Vector3};
-use kane_runtime::{FrameRate, KaneModel, ReferenceFrame};
+use kane_runtime::{FrameRate, JointType, KaneModel, ReferenceFrame};
 
 use crate::error::Error;
 
@@ -138,6 +138,58 @@ where
         .collect()
 }
 
+/// Every joint spring stores energy: along each revolute or prismatic coordinate the springs'
+/// energy has the second difference k h^2 (exactly, for the model language's linear springs),
+/// so a negative one is a negative stiffness, named with its coordinate. (A damper's sign does
+/// not show in the energy and is not checked.)
+fn springs_store_energy<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize>(
+    model: &M,
+) -> Result<(), Error>
+where
+    M: KaneModel<NQ, NU, NB, NA>,
+{
+    /// The step of the second difference (rad or m).
+    const STEP: f64 = 1e-2;
+    let mut q = SVector::<f64, NQ>::zeros();
+    if let Some(root) = M::FLOATING_ROOT {
+        q[root.orientation[3]] = 1.0;
+    }
+    for j in M::JOINTS {
+        if let (JointType::Spherical, Some(c)) = (j.kind, j.coordinate) {
+            q[c + 3] = 1.0;
+        }
+    }
+    let energy = |c: usize, h: f64| {
+        let mut p = q;
+        p[c] += h;
+        model.spring_energy(&p)
+    };
+    for j in M::JOINTS {
+        let (unit, Some(c)) = (
+            match j.kind {
+                JointType::Revolute { .. } => "N m/rad",
+                JointType::Prismatic { .. } => "N/m",
+                _ => continue,
+            },
+            j.coordinate,
+        ) else {
+            continue;
+        };
+        let (up, at, down) = (energy(c, STEP), energy(c, 0.0), energy(c, -STEP));
+        let stiffness = (up - 2.0 * at + down) / (STEP * STEP);
+        // Rounding of the three energies, which a spring's rest angle may make large.
+        let noise = 1e-12 * (up.abs() + 2.0 * at.abs() + down.abs()) / (STEP * STEP);
+        if stiffness < -noise {
+            return Err(Error::Spring {
+                coordinate: M::Q_NAMES[c].to_string(),
+                stiffness,
+                unit,
+            });
+        }
+    }
+    Ok(())
+}
+
 /// A model declared in a frame other than one turning about its 3-axis (inertial, say) is the
 /// coupled simulation's frame error, before any parameter is looked at: its struct's leftover
 /// rate field would otherwise be asked for as a parameter. (A rate given as a number is checked
@@ -229,7 +281,7 @@ where
             });
         }
     }
-    Ok(())
+    springs_store_energy(model)
 }
 
 #[cfg(test)]
@@ -252,6 +304,50 @@ mod tests {
     struct Inertial {
         omega: f64,
         m: f64,
+    }
+
+    /// A bus with a spring-hinged panel (its rest angle far off, 10 rad) and a spring-loaded
+    /// slide.
+    #[kane_model(
+        reference = rotating(axis = 3, rate = omega),
+        root = floating(B, orientation = euler_parameters, angular = [u1, u2, u3], linear = [u4, u5, u6]),
+        body(B, mass = 10.0, inertia = diag(1.0, 2.0, 2.5)),
+        body(P, mass = 1.0, inertia = diag(0.1, 0.2, 0.25)),
+        body(S, mass = 0.5, inertia = diag(0.01, 0.01, 0.01)),
+        joint(revolute(B -> P, axis = 1, angle = a, speed = wa, spring = k, rest = 10.0,
+            at = [0.0, 0.5, 0.0], to_child = [0.0, 0.5, 0.0])),
+        joint(prismatic(B -> S, axis = 3, displacement = x, speed = vx, spring = ks,
+            at = [0.0, 0.0, 0.5], to_child = [0.0, 0.0, 0.1])),
+    )]
+    struct Sprung {
+        omega: f64,
+        k: f64,
+        ks: f64,
+    }
+
+    #[test]
+    fn a_spring_of_negative_stiffness_is_an_error_naming_its_coordinate() {
+        let check = |k: f64, ks: f64| {
+            let params = BTreeMap::from([("k".to_string(), k), ("ks".to_string(), ks)]);
+            configure(&mut Sprung::default(), "sprung", &params, omega_rad_s())
+                .map_err(|e| e.to_string())
+        };
+        assert!(check(2.0, 50.0).is_ok());
+        assert!(check(0.0, 0.0).is_ok(), "no spring at all");
+        // A small stiffness against the large energy of the far rest angle is still seen.
+        assert!(check(1e-6, 50.0).is_ok());
+        let e = check(-0.5, 50.0).unwrap_err();
+        assert!(
+            e.contains("joint coordinate `a`") && e.contains("-0.5 N m/rad"),
+            "{e}"
+        );
+        let e = check(1e-6, -3.0).unwrap_err();
+        assert!(
+            e.contains("joint coordinate `x`") && e.contains("-3 N/m"),
+            "{e}"
+        );
+        let e = check(-1e-6, 50.0).unwrap_err();
+        assert!(e.contains("`a`"), "{e}");
     }
 
     #[test]
