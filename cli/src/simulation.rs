@@ -1008,6 +1008,15 @@ fn max_abs(t: &Trajectory, pick: impl Fn(&Row) -> f64) -> Option<f64> {
         .reduce(f64::max)
 }
 
+/// What to check after a stop whose usual cause is in the scenario, for the command's message
+/// (not for `summary.json` or a sweep's table, which hold the stop alone).
+pub fn stop_advice(stop: &StopReason) -> Option<&'static str> {
+    match stop {
+        StopReason::Crawling { .. } => Some("fast or growing motion does this: a stiff spring, an unstable controller, a rate or angle in the wrong unit; check those, or raise tolerances.max_steps"),
+        _ => None,
+    }
+}
+
 /// The `stop` of `summary.json`.
 pub fn stop_text(stop: &StopReason) -> String {
     match *stop {
@@ -1035,7 +1044,7 @@ pub fn stop_text(stop: &StopReason) -> String {
             step_s,
             projected,
         } => format!(
-            "the run crawls: at t = {t:.1} s its steps average {} s, so the rest would take about {} steps, more than {} times tolerances.max_steps (fast or growing motion does this: a stiff or negative spring, an unstable controller, a rate or angle in the wrong unit; check those, or raise tolerances.max_steps)",
+            "the run crawls: at t = {t:.1} s its steps average {} s, so the rest would take about {} steps, more than {} times tolerances.max_steps",
             rounded(step_s),
             rounded(projected),
             kane_runtime::coupled::simulate::CRAWL_FACTOR

@@ -192,7 +192,10 @@ impl Sweep {
         let base_path = path.parent().unwrap_or(Path::new(".")).join(&spec.base);
         let base_text = read(&base_path)?;
         Scenario::from_json(&base_text).map_err(|e| e.in_file(&base_path))?;
-        let base: Value = serde_json::from_str(&base_text).expect("the base scenario parsed");
+        let base: Value = parse_json(
+            &base_text,
+            &format!("scenario file {}", base_path.display()),
+        )?;
         Sweep::new(base, spec).map_err(|e| e.in_file(path))
     }
 

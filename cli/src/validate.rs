@@ -5,7 +5,7 @@
 use std::collections::BTreeMap;
 
 use kane_runtime::constants::{EARTH_RADIUS_KM, L_STAR_M, MOON_RADIUS_KM};
-use kane_runtime::coupled::CoupledError;
+use kane_runtime::coupled::check_frame;
 use kane_runtime::display::rounded;
 use kane_runtime::loads::primaries;
 use kane_runtime::nalgebra::{DMatrix, SVector, Vector3};
@@ -148,17 +148,13 @@ fn springs_store_energy<M, const NQ: usize, const NU: usize, const NB: usize, co
 where
     M: KaneModel<NQ, NU, NB, NA>,
 {
-    /// The step of the second difference (rad or m).
-    const STEP: f64 = 1e-2;
-    let mut q = SVector::<f64, NQ>::zeros();
-    if let Some(root) = M::FLOATING_ROOT {
-        q[root.orientation[3]] = 1.0;
-    }
-    for j in M::JOINTS {
-        if let (JointType::Spherical, Some(c)) = (j.kind, j.coordinate) {
-            q[c + 3] = 1.0;
-        }
-    }
+    /// The step of the second difference (rad or m): the energy is exactly quadratic, so a
+    /// whole unit loses nothing to truncation and lifts k h^2 farthest above the rounding of the
+    /// other springs' energies.
+    const STEP: f64 = 1.0;
+    // Springs act on revolute and prismatic coordinates alone, so the rest of q (the Euler
+    // parameters among it) does not enter the energy.
+    let q = SVector::<f64, NQ>::zeros();
     let energy = |c: usize, h: f64| {
         let mut p = q;
         p[c] += h;
@@ -179,7 +175,8 @@ where
         let stiffness = (up - 2.0 * at + down) / (STEP * STEP);
         // Rounding of the three energies, which a spring's rest angle may make large.
         let noise = 1e-12 * (up.abs() + 2.0 * at.abs() + down.abs()) / (STEP * STEP);
-        if stiffness < -noise {
+        // A NaN stiffness (an energy that overflowed) fails too.
+        if stiffness.is_nan() || stiffness < -noise {
             return Err(Error::Spring {
                 coordinate: M::Q_NAMES[c].to_string(),
                 stiffness,
@@ -190,37 +187,9 @@ where
     Ok(())
 }
 
-/// A model declared in a frame other than one turning about its 3-axis (inertial, say) is the
-/// coupled simulation's frame error, before any parameter is looked at: its struct's leftover
-/// rate field would otherwise be asked for as a parameter. (A rate given as a number is checked
-/// against `rate` when the coupled system is built.)
-fn frame_turns_about_a3<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize>(
-    rate: f64,
-) -> Result<(), Error>
-where
-    M: KaneModel<NQ, NU, NB, NA>,
-{
-    let found = match M::REFERENCE {
-        ReferenceFrame::Rotating { axis: 3, .. } => return Ok(()),
-        ReferenceFrame::Inertial => [0.0; 3],
-        ReferenceFrame::Rotating { axis, rate: r } => {
-            let mut w = [0.0; 3];
-            w[axis - 1] = match r {
-                FrameRate::Parameter(_) => rate,
-                FrameRate::Literal(r) => r,
-            };
-            w
-        }
-    };
-    Err(Error::Coupled(CoupledError::Frame {
-        model: M::NAME,
-        found,
-        omega: rate,
-    }))
-}
-
-/// Sets the model's parameters from `params` (exactly the keys of [`parameter_keys`]), sets a
-/// rate parameter to `rate` (rad/s), and checks every body's mass properties.
+/// Checks the model's frame is the rotating Earth-Moon one (its rate parameter set to `rate`,
+/// rad/s), sets its parameters from `params` (exactly the keys of [`parameter_keys`]), and
+/// checks every body's mass properties and every joint spring's sign.
 pub fn configure<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize>(
     model: &mut M,
     name: &str,
@@ -230,7 +199,16 @@ pub fn configure<M, const NQ: usize, const NU: usize, const NB: usize, const NA:
 where
     M: KaneModel<NQ, NU, NB, NA>,
 {
-    frame_turns_about_a3::<M, NQ, NU, NB, NA>(rate)?;
+    // The frame first, before any parameter is looked at: a model declared in another frame
+    // (inertial, say) would otherwise be asked for its struct's leftover rate field.
+    if let ReferenceFrame::Rotating {
+        rate: FrameRate::Parameter(p),
+        ..
+    } = M::REFERENCE
+    {
+        model.set_parameter(p, rate);
+    }
+    check_frame(model).map_err(Error::Coupled)?;
     let keys = parameter_keys::<M, NQ, NU, NB, NA>();
     let expected = keys.join(", ");
     if let Some(key) = params.keys().find(|k| !keys.contains(&k.as_str())) {
@@ -254,13 +232,6 @@ where
             expected: expected.clone(),
         })?;
         model.set_parameter(key, finite(&format!("params.{key}"), *value)?);
-    }
-    if let ReferenceFrame::Rotating {
-        rate: FrameRate::Parameter(p),
-        ..
-    } = M::REFERENCE
-    {
-        model.set_parameter(p, rate);
     }
     for (body, mp) in M::BODY_NAMES.iter().zip(model.mass_properties()) {
         // A NaN mass fails too.
@@ -334,7 +305,8 @@ mod tests {
         };
         assert!(check(2.0, 50.0).is_ok());
         assert!(check(0.0, 0.0).is_ok(), "no spring at all");
-        // A small stiffness against the large energy of the far rest angle is still seen.
+        // A small stiffness against the large energy of the far rest angle is not mistaken for
+        // a negative one.
         assert!(check(1e-6, 50.0).is_ok());
         let e = check(-0.5, 50.0).unwrap_err();
         assert!(
@@ -346,8 +318,11 @@ mod tests {
             e.contains("joint coordinate `x`") && e.contains("-3 N/m"),
             "{e}"
         );
+        // A small negative stiffness is seen beside that energy and beside a stiff spring.
         let e = check(-1e-6, 50.0).unwrap_err();
         assert!(e.contains("`a`"), "{e}");
+        let e = check(1e4, -1e-3).unwrap_err();
+        assert!(e.contains("`x`") && e.contains("-0.001 N/m"), "{e}");
     }
 
     #[test]

@@ -11,7 +11,7 @@ use crate::figures::run_figures;
 use crate::output::{stdout, OutDir};
 use crate::registry::Registry;
 use crate::scenario::Scenario;
-use crate::simulation::Report;
+use crate::simulation::{stop_advice, Report};
 
 /// Arguments of `kane run` (help text and example: `main.rs`).
 #[derive(clap::Args)]
@@ -50,10 +50,13 @@ pub fn outcome(report: &Report, label: &str, out: &std::path::Path) -> Result<()
             report.summary.stop,
             out.display()
         ))),
-        _ => Err(Error::Incomplete(format!(
-            "{label}: run incomplete: {}; the partial results are in {}",
+        ref stop => Err(Error::Incomplete(format!(
+            "{label}: run incomplete: {}; the partial results are in {}{}",
             report.summary.stop,
-            out.display()
+            out.display(),
+            stop_advice(stop)
+                .map(|a| format!(" ({a})"))
+                .unwrap_or_default()
         ))),
     }
 }

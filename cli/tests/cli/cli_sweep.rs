@@ -282,6 +282,22 @@ fn a_run_stopped_by_a_guard_is_partial_and_a_sweep_of_failures_is_an_error() {
 }
 
 #[test]
+fn byte_order_marks_are_accepted_in_sweep_and_base_files() {
+    let dir = scratch(
+        "bom",
+        r#"{"base": "base.json", "grid": {"model.params.m": [100]}}"#,
+    );
+    for name in ["base.json", "sweep.json"] {
+        let text = std::fs::read_to_string(dir.join(name)).unwrap();
+        std::fs::write(dir.join(name), format!("\u{feff}{text}")).unwrap();
+    }
+    let table = path(&dir, "t.csv");
+    let (code, _, err) = kane(&["sweep", &path(&dir, "sweep.json"), "--out", &table]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(std::fs::read_to_string(&table).unwrap().lines().count(), 2);
+}
+
+#[test]
 fn bad_sweep_files_name_the_key() {
     for (sweep, want) in [
         (

@@ -314,7 +314,14 @@ fn a_run_that_crawls_stops_and_says_what_to_check() {
         line.contains("the run crawls") && line.contains("wrong unit"),
         "{o:?}"
     );
-    assert_eq!(summary(&out)["partial"], true);
+    // The file holds the stop alone; the advice is for the person at the terminal.
+    let s = summary(&out);
+    assert_eq!(s["partial"], true);
+    let stop = s["stop"].as_str().unwrap();
+    assert!(
+        stop.contains("the run crawls") && !stop.contains("wrong unit"),
+        "{stop}"
+    );
     assert_complete_table(&out);
 }
 

@@ -76,11 +76,16 @@ fn a_reaction_wheel_slew_reaches_its_target_and_writes_the_wheel_momentum() {
             .unwrap()
             .clone();
     let joint_columns: Vec<&str> = header[8..11].to_vec();
-    assert_eq!(
-        ranges.keys().collect::<Vec<_>>(),
-        joint_columns,
-        "{summary}"
-    );
+    let mut names = joint_columns.clone();
+    names.sort_unstable();
+    assert_eq!(ranges.keys().collect::<Vec<_>>(), names, "{summary}");
+    // In the table's order in the file itself (a parsed map would sort them).
+    let block = &summary[summary.find("\"joint_extremes\"").unwrap()..];
+    let at: Vec<usize> = joint_columns
+        .iter()
+        .map(|c| block.find(&format!("\"{c}\"")).unwrap())
+        .collect();
+    assert!(at.windows(2).all(|w| w[0] < w[1]), "{summary}");
     for name in joint_columns {
         let values = rows.iter().map(|r| r[col(name)]);
         let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {

@@ -465,14 +465,33 @@ fn mount(cx: &mut Ctxt, names: &mut Names, decl: &MountDecl) -> Mount {
     Mount::Turns(turns)
 }
 
+/// A spring's stiffness or a damper's coefficient (`what`): a spring stores energy and a damper
+/// takes it out, so a negative number is a sign slip. (A parameter's sign is checked where it
+/// is set.)
+fn nonnegative(cx: &mut Ctxt, names: &mut Names, v: &Value, what: &str) -> ValueRef {
+    let r = names.value(cx, v);
+    if let (ValueRef::Number(x), Value::Number(_, span)) = (&r, v) {
+        if x.is_negative() {
+            cx.error_at(*span, format!("{what} must not be negative"));
+        }
+    }
+    r
+}
+
 fn joint_forces(cx: &mut Ctxt, names: &mut Names, decl: &JointForcesDecl) -> JointForces {
     JointForces {
-        spring: decl.spring.as_ref().map(|v| names.value(cx, v)),
+        spring: decl
+            .spring
+            .as_ref()
+            .map(|v| nonnegative(cx, names, v, "a spring's stiffness")),
         rest: decl
             .rest
             .as_ref()
             .map_or(ValueRef::Number(Rational::ZERO), |v| names.value(cx, v)),
-        damper: decl.damper.as_ref().map(|v| names.value(cx, v)),
+        damper: decl
+            .damper
+            .as_ref()
+            .map(|v| nonnegative(cx, names, v, "a damper's coefficient")),
         actuator: names.actuator(cx, decl.actuator.as_ref()),
     }
 }
@@ -750,6 +769,22 @@ mod tests {
         assert_eq!(
             e,
             ["`full` takes six entries (I11, I22, I33, I12, I23, I13), found 3"]
+        );
+    }
+
+    #[test]
+    fn a_negative_spring_or_damper_number_is_an_error_at_it() {
+        let e = errors(&format!(
+            "{ROOT} body(P, mass = m, inertia = diag(i, i, i)), body(Q, mass = m, inertia = diag(i, i, i)),
+             joint(revolute(B -> P, axis = 1, angle = a, speed = u4, spring = -2.0, damper = 0.5, {OFFSETS})),
+             joint(prismatic(P -> Q, axis = 3, displacement = x, speed = u8, spring = 0.0, damper = -0.1, {OFFSETS}))"
+        ));
+        assert_eq!(
+            e,
+            [
+                "a spring's stiffness must not be negative",
+                "a damper's coefficient must not be negative"
+            ]
         );
     }
 

@@ -20,5 +20,5 @@ pub mod tolerances;
 
 pub use initial::{InitialConditions, Translation};
 pub use simulate::{run, Primary, RunOptions, RunResult, Sample, StopReason};
-pub use system::{CoupledError, CoupledSystem, ReferenceSource};
+pub use system::{check_frame, CoupledError, CoupledSystem, ReferenceSource};
 pub use tolerances::CoupledTolerances;

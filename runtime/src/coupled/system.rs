@@ -17,6 +17,27 @@ use crate::model::{
 /// rate written to 15 digits passes, a different frame does not.
 const FRAME_RATE_TOLERANCE: f64 = 1e-12;
 
+/// The frame check of the coupled simulation (and of every load in [`crate::loads`], which are
+/// written in the rotating Earth-Moon frame): `model`'s frame, its rate parameters set, must
+/// turn at Omega about its 3-axis, within [`FRAME_RATE_TOLERANCE`].
+pub fn check_frame<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize>(
+    model: &M,
+) -> Result<(), CoupledError>
+where
+    M: KaneModel<NQ, NU, NB, NA>,
+{
+    let w = model.frame_angular_velocity();
+    let omega = omega_rad_s();
+    if (w - Vector3::new(0.0, 0.0, omega)).norm() > FRAME_RATE_TOLERANCE * omega {
+        return Err(CoupledError::Frame {
+            model: M::NAME,
+            found: [w.x, w.y, w.z],
+            omega,
+        });
+    }
+    Ok(())
+}
+
 /// Where the reference state comes from.
 #[derive(Clone)]
 pub enum ReferenceSource {
@@ -130,15 +151,7 @@ where
         reference: ReferenceSource,
     ) -> Result<Self, CoupledError> {
         let root = M::FLOATING_ROOT.ok_or(CoupledError::FixedRoot(M::NAME))?;
-        let w = model.frame_angular_velocity();
-        let omega = omega_rad_s();
-        if (w - Vector3::new(0.0, 0.0, omega)).norm() > FRAME_RATE_TOLERANCE * omega {
-            return Err(CoupledError::Frame {
-                model: M::NAME,
-                found: [w.x, w.y, w.z],
-                omega,
-            });
-        }
+        check_frame(&model)?;
         let mut environment = environment;
         let reference_sail = match reference.dynamics().forcing {
             Forcing::Sail(s) => Some(s),
