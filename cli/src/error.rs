@@ -80,9 +80,19 @@ pub enum Error {
     Spring {
         /// The joint coordinate's name.
         coordinate: String,
-        /// Its stiffness, from the springs' energy (N m/rad or N/m).
+        /// Its stiffness (N m/rad or N/m).
         stiffness: f64,
         /// `N m/rad` or `N/m`.
+        unit: &'static str,
+    },
+    /// A joint's damper with a negative coefficient (a sign slip: a damper takes energy out).
+    #[error("the damper on joint speed `{speed}` has a negative coefficient, {} {unit}: a damper takes energy out, so its `damper` must not be negative", rounded(*.coefficient))]
+    Damper {
+        /// The joint speed's name.
+        speed: String,
+        /// Its coefficient (N m s/rad or N s/m).
+        coefficient: f64,
+        /// `N m s/rad` or `N s/m`.
         unit: &'static str,
     },
     /// Principal inertias that no body can have.

@@ -138,49 +138,42 @@ where
         .collect()
 }
 
-/// Every joint spring stores energy: along each revolute or prismatic coordinate the springs'
-/// energy has the second difference k h^2 (exactly, for the model language's linear springs),
-/// so a negative one is a negative stiffness, named with its coordinate. (A damper's sign does
-/// not show in the energy and is not checked.)
-fn springs_store_energy<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize>(
+/// Every joint spring stores energy and every damper takes it out: a negative stiffness or
+/// coefficient (a parameter's sign slip) is an error naming its coordinate or speed. (NaN
+/// fails too; the parameters were checked finite before.)
+fn springs_and_dampers_have_their_sign<
+    M,
+    const NQ: usize,
+    const NU: usize,
+    const NB: usize,
+    const NA: usize,
+>(
     model: &M,
 ) -> Result<(), Error>
 where
     M: KaneModel<NQ, NU, NB, NA>,
 {
-    /// The step of the second difference (rad or m): the energy is exactly quadratic, so a
-    /// whole unit loses nothing to truncation and lifts k h^2 farthest above the rounding of the
-    /// other springs' energies.
-    const STEP: f64 = 1.0;
-    // Springs act on revolute and prismatic coordinates alone, so the rest of q (the Euler
-    // parameters among it) does not enter the energy.
-    let q = SVector::<f64, NQ>::zeros();
-    let energy = |c: usize, h: f64| {
-        let mut p = q;
-        p[c] += h;
-        model.spring_energy(&p)
-    };
+    let negative = |x: f64| x.is_nan() || x < 0.0;
+    let (springs, dampers) = (model.joint_springs(), model.joint_dampers());
     for j in M::JOINTS {
-        let (unit, Some(c)) = (
-            match j.kind {
-                JointType::Revolute { .. } => "N m/rad",
-                JointType::Prismatic { .. } => "N/m",
-                _ => continue,
-            },
-            j.coordinate,
-        ) else {
+        let (JointType::Revolute { .. } | JointType::Prismatic { .. }, Some(c), Some(s)) =
+            (j.kind, j.coordinate, j.speed)
+        else {
             continue;
         };
-        let (up, at, down) = (energy(c, STEP), energy(c, 0.0), energy(c, -STEP));
-        let stiffness = (up - 2.0 * at + down) / (STEP * STEP);
-        // Rounding of the three energies, which a spring's rest angle may make large.
-        let noise = 1e-12 * (up.abs() + 2.0 * at.abs() + down.abs()) / (STEP * STEP);
-        // A NaN stiffness (an energy that overflowed) fails too.
-        if stiffness.is_nan() || stiffness < -noise {
+        let revolute = matches!(j.kind, JointType::Revolute { .. });
+        if negative(springs[c]) {
             return Err(Error::Spring {
                 coordinate: M::Q_NAMES[c].to_string(),
-                stiffness,
-                unit,
+                stiffness: springs[c],
+                unit: if revolute { "N m/rad" } else { "N/m" },
+            });
+        }
+        if negative(dampers[s]) {
+            return Err(Error::Damper {
+                speed: M::U_NAMES[s].to_string(),
+                coefficient: dampers[s],
+                unit: if revolute { "N m s/rad" } else { "N s/m" },
             });
         }
     }
@@ -252,7 +245,7 @@ where
             });
         }
     }
-    springs_store_energy(model)
+    springs_and_dampers_have_their_sign(model)
 }
 
 #[cfg(test)]
@@ -262,7 +255,8 @@ mod tests {
     use std::collections::BTreeMap;
 
     use kane_runtime::constants::omega_rad_s;
-    use kane_runtime::kane_model;
+    use kane_runtime::nalgebra::SVector;
+    use kane_runtime::{kane_model, KaneModel};
 
     use super::configure;
 
@@ -277,8 +271,8 @@ mod tests {
         m: f64,
     }
 
-    /// A bus with a spring-hinged panel (its rest angle far off, 10 rad) and a spring-loaded
-    /// slide.
+    /// A bus with a spring-hinged, damped panel (its rest angle far off, 10 rad) and a
+    /// spring-loaded, damped slide.
     #[kane_model(
         reference = rotating(axis = 3, rate = omega),
         root = floating(B, orientation = euler_parameters, angular = [u1, u2, u3], linear = [u4, u5, u6]),
@@ -286,43 +280,81 @@ mod tests {
         body(P, mass = 1.0, inertia = diag(0.1, 0.2, 0.25)),
         body(S, mass = 0.5, inertia = diag(0.01, 0.01, 0.01)),
         joint(revolute(B -> P, axis = 1, angle = a, speed = wa, spring = k, rest = 10.0,
-            at = [0.0, 0.5, 0.0], to_child = [0.0, 0.5, 0.0])),
+            damper = c, at = [0.0, 0.5, 0.0], to_child = [0.0, 0.5, 0.0])),
         joint(prismatic(B -> S, axis = 3, displacement = x, speed = vx, spring = ks,
-            at = [0.0, 0.0, 0.5], to_child = [0.0, 0.0, 0.1])),
+            damper = cs, at = [0.0, 0.0, 0.5], to_child = [0.0, 0.0, 0.1])),
     )]
     struct Sprung {
         omega: f64,
         k: f64,
         ks: f64,
+        c: f64,
+        cs: f64,
+    }
+
+    /// `configure`'s message for the stiffnesses `k`, `ks` and damper coefficients `c`, `cs`.
+    fn check(k: f64, ks: f64, c: f64, cs: f64) -> Result<(), String> {
+        let params = BTreeMap::from(
+            [("k", k), ("ks", ks), ("c", c), ("cs", cs)].map(|(n, v)| (n.to_string(), v)),
+        );
+        configure(&mut Sprung::default(), "sprung", &params, omega_rad_s())
+            .map_err(|e| e.to_string())
     }
 
     #[test]
-    fn a_spring_of_negative_stiffness_is_an_error_naming_its_coordinate() {
-        let check = |k: f64, ks: f64| {
-            let params = BTreeMap::from([("k".to_string(), k), ("ks".to_string(), ks)]);
-            configure(&mut Sprung::default(), "sprung", &params, omega_rad_s())
-                .map_err(|e| e.to_string())
+    fn the_springs_are_those_the_energy_holds() {
+        // The energy is quadratic: its second difference over a whole unit is the stiffness to
+        // the rounding of energies of about k * 10^2.
+        let model = Sprung {
+            k: 2.5,
+            ks: 40.0,
+            ..Sprung::default()
         };
-        assert!(check(2.0, 50.0).is_ok());
-        assert!(check(0.0, 0.0).is_ok(), "no spring at all");
-        // A small stiffness against the large energy of the far rest angle is not mistaken for
-        // a negative one.
-        assert!(check(1e-6, 50.0).is_ok());
-        let e = check(-0.5, 50.0).unwrap_err();
+        let springs = model.joint_springs();
+        for (c, name) in Sprung::Q_NAMES.iter().enumerate() {
+            let energy = |h: f64| {
+                let mut q = SVector::<f64, 9>::zeros();
+                q[c] = h;
+                model.spring_energy(&q)
+            };
+            let second = energy(1.0) - 2.0 * energy(0.0) + energy(-1.0);
+            assert!(
+                (second - springs[c]).abs() <= 1e-12,
+                "{name}: {second} against {}",
+                springs[c]
+            );
+        }
+        let at = |name: &str| Sprung::Q_NAMES.iter().position(|n| *n == name).unwrap();
+        assert_eq!((springs[at("a")], springs[at("x")]), (2.5, 40.0));
+    }
+
+    #[test]
+    fn a_negative_spring_or_damper_is_an_error_naming_its_coordinate_or_speed() {
+        assert!(check(2.0, 50.0, 0.1, 3.0).is_ok());
+        assert!(
+            check(0.0, 0.0, 0.0, 0.0).is_ok(),
+            "no spring or damper at all"
+        );
+        let e = check(-0.5, 50.0, 0.0, 0.0).unwrap_err();
         assert!(
             e.contains("joint coordinate `a`") && e.contains("-0.5 N m/rad"),
             "{e}"
         );
-        let e = check(1e-6, -3.0).unwrap_err();
+        let e = check(1e-6, -3.0, 0.0, 0.0).unwrap_err();
         assert!(
             e.contains("joint coordinate `x`") && e.contains("-3 N/m"),
             "{e}"
         );
-        // A small negative stiffness is seen beside that energy and beside a stiff spring.
-        let e = check(-1e-6, 50.0).unwrap_err();
-        assert!(e.contains("`a`"), "{e}");
-        let e = check(1e4, -1e-3).unwrap_err();
-        assert!(e.contains("`x`") && e.contains("-0.001 N/m"), "{e}");
+        let e = check(2.0, 50.0, -0.25, 0.0).unwrap_err();
+        assert!(
+            e.contains("joint speed `wa`") && e.contains("-0.25 N m s/rad"),
+            "{e}"
+        );
+        let e = check(2.0, 50.0, 0.0, -1e-9).unwrap_err();
+        assert!(
+            e.contains("joint speed `vx`") && e.contains("-1e-9 N s/m"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -809,30 +809,68 @@ impl Emit<'_> {
         }
     }
 
-    /// `has_damping()`: whether some joint damper's coefficient is not zero.
-    fn has_damping_fn(&self) -> TokenStream {
-        let model = self.model;
-        let dampers = model
-            .joints
-            .iter()
-            .filter_map(|j| j.forces.damper)
-            .map(|c| match c {
-                ValueRef::Param(i) => {
-                    let f = &model.params[i];
-                    quote!(self.#f != 0.0)
-                }
-                ValueRef::Number(r) => {
-                    let zero = r.is_zero();
-                    quote!(!#zero)
-                }
-                ValueRef::Constant(i) => {
-                    let zero = model.constants[i] == 0.0;
-                    quote!(!#zero)
-                }
-            });
+    /// `joint_springs()` and `joint_dampers()`: each spring's stiffness at its coordinate's
+    /// slot of q, each damper's coefficient at its speed's slot of u, zero elsewhere.
+    fn joint_coefficients_fns(&self) -> TokenStream {
+        let (rt, nq, nu, model) = (runtime(), self.nq, self.nu, self.model);
+        let value = |v: ValueRef| match v {
+            ValueRef::Param(i) => {
+                let f = &model.params[i];
+                quote!(self.#f)
+            }
+            ValueRef::Number(r) => {
+                let x = r.to_f64();
+                quote!(#x)
+            }
+            ValueRef::Constant(i) => {
+                let x = model.constants[i];
+                quote!(#x)
+            }
+        };
+        let (mut springs, mut dampers) = (Vec::new(), Vec::new());
+        for j in &model.joints {
+            let (JointKind::Revolute {
+                coordinate, speed, ..
+            }
+            | JointKind::Prismatic {
+                coordinate, speed, ..
+            }) = j.kind
+            else {
+                continue;
+            };
+            if let Some(k) = j.forces.spring {
+                let k = value(k);
+                springs.push(quote!(k[#coordinate] = #k;));
+            }
+            if let Some(c) = j.forces.damper {
+                let c = value(c);
+                dampers.push(quote!(c[#speed] = #c;));
+            }
+        }
+        // Without a spring or damper the vector stays zero (and needs no `mut`).
+        let filled = |name: TokenStream, n: usize, sets: Vec<TokenStream>| {
+            let zeros = quote!(#rt::nalgebra::SVector::<f64, #n>::zeros());
+            if sets.is_empty() {
+                zeros
+            } else {
+                quote!({
+                    let mut #name = #zeros;
+                    #(#sets)*
+                    #name
+                })
+            }
+        };
+        let (springs, dampers) = (
+            filled(quote!(k), nq, springs),
+            filled(quote!(c), nu, dampers),
+        );
         quote! {
-            fn has_damping(&self) -> bool {
-                false #(|| #dampers)*
+            fn joint_springs(&self) -> #rt::nalgebra::SVector<f64, #nq> {
+                #springs
+            }
+
+            fn joint_dampers(&self) -> #rt::nalgebra::SVector<f64, #nu> {
+                #dampers
             }
         }
     }
@@ -943,7 +981,7 @@ pub fn generate(model: &Model, eq: &mut Equations) -> Generated {
     let (mass_fn, forcing_fn) = (emit.mass_matrix_fn(), emit.forcing_fn());
     let (constants_fn, deriv_fn) = (emit.constants_fn(), emit.derivatives_fn());
     let jac_fn = emit.jacobian_fn();
-    let (spring_fn, damping_fn) = (emit.spring_energy_fn(), emit.has_damping_fn());
+    let (spring_fn, coefficients_fn) = (emit.spring_energy_fn(), emit.joint_coefficients_fns());
     let [oq, oa, ow, ok, od, oc, oj] = [
         ops.qdot,
         ops.mass_matrix,
@@ -995,7 +1033,7 @@ pub fn generate(model: &Model, eq: &mut Equations) -> Generated {
             #deriv_fn
             #jac_fn
             #spring_fn
-            #damping_fn
+            #coefficients_fn
         }
 
         #sizes

@@ -345,9 +345,17 @@ pub trait KaneModel<const NQ: usize, const NU: usize, const NB: usize, const NA:
     /// The joint springs' potential energy at q, sum of `k (q_j - rest)^2 / 2` (J); 0 without
     /// springs.
     fn spring_energy(&self, q: &SVector<f64, NQ>) -> f64;
+    /// Each joint spring's stiffness (N m/rad or N/m) at its coordinate's slot of q, zero
+    /// where no spring acts.
+    fn joint_springs(&self) -> SVector<f64, NQ>;
+    /// Each joint damper's coefficient (N m s/rad or N s/m) at its speed's slot of u, zero
+    /// where no damper acts.
+    fn joint_dampers(&self) -> SVector<f64, NU>;
     /// Whether some joint damper has a coefficient other than zero (then the motion has no
     /// energy-like integral).
-    fn has_damping(&self) -> bool;
+    fn has_damping(&self) -> bool {
+        self.joint_dampers().iter().any(|c| *c != 0.0)
+    }
     /// Per-body kinematics at a state.
     fn kinematics(&self, q: &SVector<f64, NQ>, u: &SVector<f64, NU>) -> [BodyKinematics; NB];
     /// Kinematic differential equations q' = f(q, u).
