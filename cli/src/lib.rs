@@ -30,6 +30,7 @@
 pub mod commands;
 pub mod control;
 pub mod derivative;
+pub mod equilibrium;
 pub mod error;
 pub mod figures;
 pub mod interrupt;

@@ -8,10 +8,13 @@
 use std::sync::Arc;
 
 use kane_models::{GimballedPayload, LockedTwoBody, ReactionWheels, RigidBody, TwoBody};
+use kane_runtime::cr3bp::LibrationPoint;
 use kane_runtime::loads::user::{LoadSource, ModelInfo};
+use kane_runtime::stability::equilibrium::Linearization;
 use kane_runtime::{KaneModel, ModelSizes, SizeVisitor};
 
 use crate::derivative::{evaluate, Request, Response};
+use crate::equilibrium::linearize_scenario;
 use crate::error::Error;
 use crate::scenario::Scenario;
 use crate::simulation::{joint_column_names, run_model, Report};
@@ -32,6 +35,12 @@ pub struct RegisteredModel {
     pub derivative: fn(&Request) -> Result<Response, Error>,
     /// The joint columns of its `trajectory.csv` (`beta_deg`), the keys of `joint_extremes`.
     pub joint_columns: fn() -> Vec<String>,
+    /// Linearizes a scenario's spacecraft at rest at a collinear point (`kane stability
+    /// equilibrium --scenario`).
+    pub equilibrium:
+        fn(&Scenario, &[RegisteredLoad], LibrationPoint) -> Result<Linearization, Error>,
+    /// The names of its q and u, in state order.
+    pub state_names: fn() -> (Vec<&'static str>, Vec<&'static str>),
 }
 
 /// Builds a user load source from the parameters of its `environment.loads` entry (every key
@@ -125,6 +134,8 @@ impl<M: Default + Sync> SizeVisitor<M> for Entries {
             run: run_model::<M, NQ, NU, NB, NA, NX, NS>,
             derivative: evaluate::<M, NQ, NU, NB, NA>,
             joint_columns: joint_column_names::<M, NQ, NU, NB, NA>,
+            equilibrium: linearize_scenario::<M, NQ, NU, NB, NA>,
+            state_names: || (M::Q_NAMES.to_vec(), M::U_NAMES.to_vec()),
         }
     }
 }
@@ -210,6 +221,19 @@ impl Registry {
             .get(&scenario.model.kind)
             .map_err(|e| Error::key("model.kind", e.to_string()))?;
         (model.run)(scenario, &self.loads, progress)
+    }
+
+    /// Linearizes a scenario's spacecraft, the model its `model.kind` names, at rest at
+    /// `point`.
+    pub fn equilibrium(
+        &self,
+        scenario: &Scenario,
+        point: LibrationPoint,
+    ) -> Result<(&RegisteredModel, Linearization), Error> {
+        let model = self
+            .get(&scenario.model.kind)
+            .map_err(|e| Error::key("model.kind", e.to_string()))?;
+        Ok((model, (model.equilibrium)(scenario, &self.loads, point)?))
     }
 
     /// The registered names, in registration order.

@@ -457,7 +457,7 @@ pub struct Report {
 }
 
 /// The root's orientation from `initial.orientation` (default aligned).
-fn orientation(s: &Scenario) -> Result<[f64; 4], Error> {
+pub(crate) fn orientation(s: &Scenario) -> Result<[f64; 4], Error> {
     euler_parameters_of(
         "initial.orientation",
         "initial.orientation.",
@@ -574,7 +574,7 @@ fn initial_conditions(s: &Scenario) -> Result<InitialConditions, Error> {
     })
 }
 
-fn environment(s: &Scenario) -> Result<Environment, Error> {
+pub(crate) fn environment(s: &Scenario) -> Result<Environment, Error> {
     let sail = match &s.environment.sail {
         Some(sail) => Some(SailEnvironment {
             ac: nonnegative("environment.sail.ac", sail.ac)?,
@@ -710,16 +710,27 @@ pub fn run_model<
 where
     M: KaneModel<NQ, NU, NB, NA> + Default + Sync,
 {
+    let model = configured::<M, NQ, NU, NB, NA>(s)?;
+    match s.reference_mode {
+        ReferenceMode::Integrated => fly::<M, NQ, NU, NB, NA, NX>(model, s, loads, progress),
+        ReferenceMode::Stored => fly::<M, NQ, NU, NB, NA, NS>(model, s, loads, progress),
+    }
+}
+
+/// The scenario's model with its parameters set and checked (`model.params`).
+pub(crate) fn configured<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize>(
+    s: &Scenario,
+) -> Result<M, Error>
+where
+    M: KaneModel<NQ, NU, NB, NA> + Default,
+{
     let mut model = M::default();
     configure(&mut model, &s.model.kind, &s.model.params, omega_rad_s()).map_err(|e| match e {
         // The model's declaration, not its parameters.
         Error::Coupled(_) => e,
         e => Error::key("model.params", e.to_string()),
     })?;
-    match s.reference_mode {
-        ReferenceMode::Integrated => fly::<M, NQ, NU, NB, NA, NX>(model, s, loads, progress),
-        ReferenceMode::Stored => fly::<M, NQ, NU, NB, NA, NS>(model, s, loads, progress),
-    }
+    Ok(model)
 }
 
 /// The reference, its period (s) and the end time (s): the duration needs the period, and a
@@ -739,7 +750,7 @@ fn reference_and_duration(s: &Scenario) -> Result<(Reference, f64), Error> {
 }
 
 /// The scenario's `environment.loads`, built for model `M`.
-fn user_loads<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize>(
+pub(crate) fn user_loads<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize>(
     s: &Scenario,
     registered: &[RegisteredLoad],
 ) -> Result<Vec<Arc<dyn LoadSource>>, Error>

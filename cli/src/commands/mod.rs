@@ -110,6 +110,6 @@ fn execute(registry: &Registry, command: Command) -> Result<(), Error> {
         Command::Paper(args) => paper::run(registry, args),
         Command::Orbit(cmd) => orbit::run(cmd),
         Command::Family(cmd) => family::run(cmd),
-        Command::Stability(cmd) => stability::run(cmd),
+        Command::Stability(cmd) => stability::run(registry, cmd),
     }
 }

@@ -1,12 +1,15 @@
 //! `kane stability`: the attitude stability of a rigid body (the paper's V.I body by default)
-//! at rest at a collinear point, over the inertia-ratio plane, and along periodic
-//! orbit-attitude solutions of a halo family (runtime `stability`).
+//! or of a scenario's spacecraft at rest at a collinear point, of a rigid body over the
+//! inertia-ratio plane and along periodic orbit-attitude solutions of a halo family (runtime
+//! `stability`).
 
 use super::family::{check_members, prepare_outputs, SizeRange};
 use super::orbit::{bounded, MAX_AMPLITUDE_KM};
+use super::run::load;
 use crate::error::Error;
 use crate::output::stdout;
 use crate::plot::{plot_series, region_map_png, MapCell, Series};
+use crate::registry::Registry;
 use clap::Subcommand;
 use indicatif::{ProgressBar, ProgressStyle};
 use kane_models::RigidBody;
@@ -22,7 +25,7 @@ use kane_runtime::stability::periodic::ShootingOptions;
 use kane_runtime::stability::StabilityError;
 use serde_json::{json, Value};
 use std::fmt::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::str::FromStr;
 use std::time::Instant;
 
@@ -43,9 +46,10 @@ const MAX_PERIODS: usize = 20;
 #[derive(Subcommand)]
 pub enum StabilityCommand {
     /// The linearized attitude of a rigid body at rest at a collinear point, principal axes
-    /// along a (b1 toward the Moon along the Earth-Moon line, b3 along the orbit normal).
+    /// along a (b1 toward the Moon along the Earth-Moon line, b3 along the orbit normal), or of
+    /// a scenario's spacecraft, any registered model, at rest there.
     #[command(
-        after_help = "Example:\n  kane stability equilibrium --point L1 --inertia 7.083,11.333,12.417 --json"
+        after_help = "Examples:\n  kane stability equilibrium --point L1 --inertia 7.083,11.333,12.417 --json\n  kane stability equilibrium --point L1 --scenario scenarios/v2_rods_az5000_spin10.json\n\nWith --scenario: the scenario's model, parameters, environment and loads (a controller\nincluded), O at rest at the point in place of its reference orbit, the spacecraft at rest in\nthe rotating frame with its initial.orientation and initial.joints; a joint given a speed\nspins steadily (the motion must not depend on its angle, as for a balanced rotor). The\ninitial offset and body rates are not used."
     )]
     Equilibrium {
         /// Libration point (L1, L2 or L3).
@@ -54,6 +58,9 @@ pub enum StabilityCommand {
         /// Principal inertias I1,I2,I3 (kg m^2) along b1, b2, b3.
         #[arg(long, default_value = V1_INERTIA)]
         inertia: Inertia,
+        /// A scenario file whose spacecraft to linearize instead of the rigid body.
+        #[arg(long, conflicts_with = "inertia")]
+        scenario: Option<PathBuf>,
         /// Print one JSON object (with A and B) instead of a table.
         #[arg(long)]
         json: bool,
@@ -229,23 +236,13 @@ fn equilibrium(point: LibrationPoint, inertia: [f64; 3], as_json: bool) -> Resul
         });
         return stdout(&format!("{v}\n"));
     }
-    let w = omega_rad_s();
     let mut out = format!(
         "rigid body I = ({}, {}, {}) kg m^2 at rest at {point}, principal axes along a\nk1 = (I3-I2)/I1 = {k1:.6}, k2 = (I3-I1)/I2 = {k2:.6}\n",
         inertia[0], inertia[1], inertia[2]
     );
     for (name, s) in [("pitch", &modes.pitch), ("roll-yaw", &modes.roll_yaw)] {
         let _ = writeln!(out, "{name}: {}", yes(s.stable));
-        for e in &s.eigenvalues {
-            let _ = writeln!(
-                out,
-                "  {:+.6e} {:+.6e}i 1/s  ({:+.6} {:+.6}i Omega)",
-                e.re,
-                e.im,
-                e.re / w,
-                e.im / w
-            );
-        }
+        eigenvalue_lines(&mut out, s);
     }
     let _ = writeln!(out, "attitude: {}", yes(modes.all.stable));
     stdout(&out)
@@ -544,13 +541,79 @@ fn family(r: FamilyRequest) -> Result<(), Error> {
     Ok(())
 }
 
+/// The spacecraft of the scenario at `path` at rest at `point`: the spectrum of its attitude
+/// and joints, the root held at O.
+fn scenario_equilibrium(
+    registry: &Registry,
+    path: &Path,
+    point: LibrationPoint,
+    as_json: bool,
+) -> Result<(), Error> {
+    collinear(point)?;
+    let s = load(path)?;
+    let (model, lin) = registry
+        .equilibrium(&s, point)
+        .map_err(|e| e.in_file(path))?;
+    let spectrum = lin.attitude_spectrum()?;
+    let (q_names, u_names) = (model.state_names)();
+    let spinning: Vec<&str> = lin.spinning.iter().map(|&c| q_names[c]).collect();
+    if as_json {
+        let v = json!({
+            "point": point.to_string(),
+            "model": model.name,
+            "stable": spectrum.stable,
+            "attitude": spectrum_json(&spectrum),
+            "spinning": spinning,
+            "state": {"q_names": q_names, "q": lin.q, "u_names": u_names, "u": lin.u},
+            "a": rows(&lin.a),
+            "b": rows(&lin.b),
+        });
+        return stdout(&format!("{v}\n"));
+    }
+    let mut out = format!(
+        "model `{}` of {} at rest at {point}{}\nattitude and joints, the root held at O: {}\n",
+        model.name,
+        path.display(),
+        if spinning.is_empty() {
+            String::new()
+        } else {
+            format!(", spinning steadily: {}", spinning.join(", "))
+        },
+        yes(spectrum.stable)
+    );
+    eigenvalue_lines(&mut out, &spectrum);
+    stdout(&out)
+}
+
+/// One line per eigenvalue: 1/s, then in units of Omega.
+fn eigenvalue_lines(out: &mut String, s: &Spectrum) {
+    let w = omega_rad_s();
+    for e in &s.eigenvalues {
+        let _ = writeln!(
+            out,
+            "  {:+.6e} {:+.6e}i 1/s  ({:+.6} {:+.6}i Omega)",
+            e.re,
+            e.im,
+            e.re / w,
+            e.im / w
+        );
+    }
+}
+
 /// Run `kane stability ...`.
-pub fn run(cmd: StabilityCommand) -> Result<(), Error> {
+pub fn run(registry: &Registry, cmd: StabilityCommand) -> Result<(), Error> {
     match cmd {
+        StabilityCommand::Equilibrium {
+            point,
+            scenario: Some(path),
+            json,
+            ..
+        } => scenario_equilibrium(registry, &path, point, json),
         StabilityCommand::Equilibrium {
             point,
             inertia,
             json,
+            scenario: None,
         } => equilibrium(point, inertia.0, json),
         StabilityCommand::Map {
             point,

@@ -1,6 +1,6 @@
 //! `kane stability`: output shape, the physics it must show, and error exits.
 
-use super::common::{run, scratch};
+use super::common::{run, scenario_json, scratch, write_scenario};
 
 /// c2 = (1 - mu)/d^3 + mu/r^3 at L1 (nondimensional), from the collinear-point quintic solved
 /// here by Newton's method: gamma^5 - (3 - mu) gamma^4 + (3 - 2 mu) gamma^3 - mu gamma^2
@@ -58,6 +58,114 @@ fn an_unstable_body_is_reported_unstable() {
     assert!(out.stdout.contains("pitch: unstable"), "{}", out.stdout);
     assert!(out.stdout.contains("roll-yaw: unstable"), "{}", out.stdout);
     assert!(out.stdout.contains("attitude: unstable"), "{}", out.stdout);
+}
+
+/// The attitude eigenvalues of `kane stability equilibrium ... --json` (1/s), sorted.
+fn eigenvalues(args: &[&str]) -> Vec<(f64, f64)> {
+    let out = run(args);
+    assert_eq!(out.code, Some(0), "{}", out.stderr);
+    let v: serde_json::Value = serde_json::from_str(&out.stdout).unwrap();
+    let mut e: Vec<(f64, f64)> = v["attitude"]["eigenvalues_per_s"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|z| (z[0].as_f64().unwrap(), z[1].as_f64().unwrap()))
+        .collect();
+    e.sort_by(|a, b| a.1.total_cmp(&b.1));
+    e
+}
+
+#[test]
+fn a_scenarios_spacecraft_is_linearized_at_rest() {
+    let dir = scratch("stability-scenario");
+    // The V.I body's scenario gives the eigenvalues of `--inertia` with its inertias (the same
+    // computation through the registry: to the last bits).
+    let rigid = write_scenario(&dir, "rigid", &scenario_json("v1_rigid_az5000_unperturbed"));
+    let by_file = eigenvalues(&[
+        "stability",
+        "equilibrium",
+        "--point",
+        "L1",
+        "--scenario",
+        &rigid,
+        "--json",
+    ]);
+    let by_inertia = eigenvalues(&["stability", "equilibrium", "--point", "L1", "--json"]);
+    assert_eq!(by_file.len(), 6);
+    let scale = by_inertia.iter().map(|z| z.1.abs()).fold(0.0, f64::max);
+    for (a, b) in by_file.iter().zip(&by_inertia) {
+        assert!(
+            (a.0 - b.0).abs() < 1e-12 * scale && (a.1 - b.1).abs() < 1e-12 * scale,
+            "{a:?} vs {b:?}"
+        );
+    }
+    // The V.II rods aligned (the help's example): unstable at rest, stable with the rotor
+    // spinning (beta left out: 7 attitude slots, theta, omega and beta').
+    let mut rods = scenario_json("v2_rods_az5000_spin10");
+    let spinning = write_scenario(&dir, "spinning", &rods);
+    let out = run(&[
+        "stability",
+        "equilibrium",
+        "--point",
+        "L1",
+        "--scenario",
+        &spinning,
+    ]);
+    assert_eq!(out.code, Some(0), "{}", out.stderr);
+    assert!(
+        out.stdout.contains("spinning steadily: beta")
+            && out.stdout.contains("the root held at O: stable"),
+        "{}",
+        out.stdout
+    );
+    assert_eq!(out.stdout.lines().filter(|l| l.contains("1/s")).count(), 7);
+    rods["initial"]["joints"]["u4_rad_s"] = serde_json::json!(0.0);
+    let still = write_scenario(&dir, "still", &rods);
+    let out = run(&[
+        "stability",
+        "equilibrium",
+        "--point",
+        "L1",
+        "--scenario",
+        &still,
+    ]);
+    assert!(
+        out.stdout.contains("the root held at O: unstable"),
+        "{}",
+        out.stdout
+    );
+    // Not equilibria: the perturbed body (named by the speed that changes most), the rotor 1 cm
+    // off its axis (its spin shakes the bus).
+    for (name, want) in [
+        (
+            "v1_rigid_az5000_perturbed",
+            "not an equilibrium: its largest rate of change is u",
+        ),
+        ("speed_rotor_offset_10rad_s", "not an equilibrium"),
+    ] {
+        let path = write_scenario(&dir, name, &scenario_json(name));
+        let out = run(&[
+            "stability",
+            "equilibrium",
+            "--point",
+            "L1",
+            "--scenario",
+            &path,
+        ]);
+        assert_eq!(out.code, Some(1), "{name}: {out:?}");
+        assert!(out.error_line().contains(want), "{name}: {}", out.stderr);
+    }
+    let out = run(&[
+        "stability",
+        "equilibrium",
+        "--point",
+        "L1",
+        "--scenario",
+        &rigid,
+        "--inertia",
+        "1,2,2",
+    ]);
+    assert_eq!(out.code, Some(2), "one body or the other: {}", out.stderr);
 }
 
 #[test]
@@ -285,7 +393,12 @@ fn help_has_examples() {
     for sub in ["equilibrium", "map", "family"] {
         let out = run(&["stability", sub, "--help"]);
         assert_eq!(out.code, Some(0));
-        assert!(out.stdout.contains("Example:\n  kane stability"), "{sub}");
+        let text = &out.stdout;
+        assert!(
+            text.contains("Example:\n  kane stability")
+                || text.contains("Examples:\n  kane stability"),
+            "{sub}"
+        );
     }
 }
 

@@ -16,7 +16,7 @@ use super::stm::eigenvalues_by_modulus;
 use crate::constants::{omega_rad_s, t_star_s, L_STAR_M};
 use crate::coupled::CoupledSystem;
 use crate::cr3bp::{Cr3bp, Forcing, LibrationPoint, State};
-use crate::model::{FloatingRoot, KaneModel};
+use crate::model::{FloatingRoot, JointType, KaneModel};
 
 /// Largest accepted |x'| of an equilibrium, with q' in units of Omega and u' in units of
 /// Omega^2 (per rad, per m): the residual of an exact equilibrium is rounding, ~1e-16 there.
@@ -51,6 +51,10 @@ pub struct Linearization {
     /// translation does not feel the attitude (point-mass gravity acts at the center of mass),
     /// so this block's eigenvalues are exactly the attitude's.
     pub attitude_indices: Vec<usize>,
+    /// The coordinates (indices into q) of the joints that spin steadily at the equilibrium:
+    /// the motion does not depend on them, so they are left out of z (and of `reduced`,
+    /// `units`, `attitude_indices`).
+    pub spinning: Vec<usize>,
 }
 
 /// The eigenvalues of a linear system and whether they are all on the imaginary axis.
@@ -193,14 +197,25 @@ pub fn rest_at(model: &Cr3bp, point: LibrationPoint) -> Result<State, StabilityE
 }
 
 /// Linearizes `system` about (q, u) with O at rest at `point` (t = 0). The reference must be
-/// natural (no sail acceleration), and (q, u) must be an equilibrium there
-/// ([`EQUILIBRIUM_TOLERANCE`]).
-pub fn linearize<M: KaneModel<NQ, NU, NB>, const NQ: usize, const NU: usize, const NB: usize>(
-    system: &CoupledSystem<M, NQ, NU, NB>,
+/// natural (no sail acceleration), and (q, u) must be an equilibrium of the attitude and joints
+/// there ([`EQUILIBRIUM_TOLERANCE`]), the root's translation held: a body off the root's
+/// center of mass pulls the root away from the point (about Omega^2 times the offset, the
+/// collinear points being unstable for translation), which the attitude analysis leaves out
+/// as it leaves the translation out (see [`Linearization::attitude`]).
+///
+/// A revolute or prismatic joint whose speed is not zero spins steadily: its coordinate is left
+/// out of the residual and of the chart, and the motion must not depend on it (its column of
+/// the scaled A within [`EQUILIBRIUM_TOLERANCE`], as for a balanced rotor), else
+/// [`StabilityError::NotIgnorable`].
+pub fn linearize<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize>(
+    system: &CoupledSystem<M, NQ, NU, NB, NA>,
     point: LibrationPoint,
     q: &SVector<f64, NQ>,
     u: &SVector<f64, NU>,
-) -> Result<Linearization, StabilityError> {
+) -> Result<Linearization, StabilityError>
+where
+    M: KaneModel<NQ, NU, NB, NA>,
+{
     let dynamics = system.reference.dynamics();
     if dynamics.forcing != Forcing::None {
         return Err(StabilityError::Argument(
@@ -211,14 +226,33 @@ pub fn linearize<M: KaneModel<NQ, NU, NB>, const NQ: usize, const NU: usize, con
     check_unit(&eps)?;
     let reference = rest_at(&dynamics.model, point)?;
     let (qd, ud, jac, _) = system.derivatives_with_jacobian(0.0, &reference, q, u);
+    let spinning = spinning_joints::<M, NQ, NU, NB, NA>(u);
     let w = omega_rad_s();
-    let residual = qd
+    let root = &system.root;
+    let (slot, residual) = qd
         .iter()
-        .map(|x| x.abs() / w)
-        .chain(ud.iter().map(|x| x.abs() / (w * w)))
-        .fold(0.0, f64::max);
+        .zip(M::Q_NAMES)
+        .enumerate()
+        .filter(|(i, _)| !spinning.contains(i) && !is_translation(root, NQ, *i))
+        .map(|(_, (x, name))| (name, x.abs() / w))
+        .chain(
+            ud.iter()
+                .zip(M::U_NAMES)
+                .enumerate()
+                .filter(|(j, _)| !is_translation(root, NQ, NQ + j))
+                .map(|(_, (x, name))| (name, x.abs() / (w * w))),
+        )
+        // The first NaN, else the largest.
+        .fold(("", 0.0_f64), |best, c| {
+            if best.1.is_nan() || c.1 <= best.1 {
+                best
+            } else {
+                c
+            }
+        });
     if residual.is_nan() || residual > EQUILIBRIUM_TOLERANCE {
         return Err(StabilityError::NotEquilibrium {
+            slot,
             residual,
             tolerance: EQUILIBRIUM_TOLERANCE,
         });
@@ -238,16 +272,74 @@ pub fn linearize<M: KaneModel<NQ, NU, NB>, const NQ: usize, const NU: usize, con
     }
     let (t, s) = chart_maps(&system.root.orientation, &eps, NQ + NU);
     let reduced = &s * &a * &t;
+    let units = chart_units(&system.root, NQ, NU);
+    // z's slots: theta, then x's other slots in order.
+    let z_slots: Vec<Option<usize>> = [None; 3]
+        .into_iter()
+        .chain(other_slots(&system.root, NQ, NU).map(Some))
+        .collect();
+    let z_of = |i: usize| {
+        z_slots
+            .iter()
+            .position(|x| *x == Some(i))
+            .expect("a slot of z")
+    };
+    for &c in &spinning {
+        let z = z_of(c);
+        let coupling = (0..reduced.nrows())
+            .map(|r| (reduced[(r, z)] * units[z] / units[r]).abs() * t_star_s())
+            .fold(0.0, f64::max);
+        if coupling.is_nan() || coupling > EQUILIBRIUM_TOLERANCE {
+            return Err(StabilityError::NotIgnorable {
+                coordinate: M::Q_NAMES[c],
+                coupling,
+                tolerance: EQUILIBRIUM_TOLERANCE,
+            });
+        }
+    }
+    let drop: Vec<usize> = spinning.iter().map(|&c| z_of(c)).collect();
+    let attitude: Vec<usize> = attitude_indices(&system.root, NQ, NU);
+    let kept = |v: &[usize]| -> Vec<usize> {
+        (0..z_slots.len())
+            .filter(|z| !drop.contains(z) && v.contains(z))
+            .map(|z| z - drop.iter().filter(|d| **d < z).count())
+            .collect()
+    };
+    let keep: Vec<usize> = (0..z_slots.len()).filter(|z| !drop.contains(z)).collect();
     Ok(Linearization {
         point,
         q: q.iter().copied().collect(),
         u: u.iter().copied().collect(),
         a,
         b,
-        reduced,
-        attitude_indices: attitude_indices(&system.root, NQ, NU),
-        units: chart_units(&system.root, NQ, NU),
+        reduced: reduced.select_rows(&keep).select_columns(&keep),
+        attitude_indices: kept(&attitude),
+        units: keep.iter().map(|&z| units[z]).collect(),
+        spinning,
     })
+}
+
+/// The coordinates (indices into q) of the revolute and prismatic joints whose speed in `u`
+/// is not zero.
+fn spinning_joints<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize>(
+    u: &SVector<f64, NU>,
+) -> Vec<usize>
+where
+    M: KaneModel<NQ, NU, NB, NA>,
+{
+    M::JOINTS
+        .iter()
+        .filter(|j| {
+            matches!(
+                j.kind,
+                JointType::Revolute { .. } | JointType::Prismatic { .. }
+            )
+        })
+        .filter_map(|j| match (j.coordinate, j.speed) {
+            (Some(c), Some(s)) if u[s] != 0.0 => Some(c),
+            _ => None,
+        })
+        .collect()
 }
 
 impl Linearization {

@@ -30,10 +30,23 @@ pub enum StabilityError {
     #[error("{0} is not a collinear libration point: equilibria with the body at rest in the rotating frame are computed at L1, L2 and L3")]
     NotCollinear(LibrationPoint),
     /// The state is not an equilibrium: its derivative is not zero.
-    #[error("the state is not an equilibrium: |x'| = {residual:e} (SI), more than {tolerance:e}")]
+    #[error("the state is not an equilibrium: its largest rate of change is {slot}' = {residual:e} (q' in units of Omega, u' of Omega^2), more than {tolerance:e}")]
     NotEquilibrium {
-        /// Largest |component| of (q', u') (SI).
+        /// The coordinate or speed that changes most.
+        slot: &'static str,
+        /// Its |q'| / Omega or |u'| / Omega^2.
         residual: f64,
+        /// The accepted bound.
+        tolerance: f64,
+    },
+    /// A joint spins at the equilibrium (its speed is not zero), but the motion depends on its
+    /// coordinate, so no steady spin about it is an equilibrium.
+    #[error("joint coordinate `{coordinate}` turns at the equilibrium (its speed is not 0), but the motion depends on it (scaled coupling {coupling:e}, more than {tolerance:e}): only a joint the motion does not feel, such as a balanced rotor, can spin steadily")]
+    NotIgnorable {
+        /// The coordinate's name.
+        coordinate: &'static str,
+        /// Largest entry of its column of t* diag(1/units) A diag(units).
+        coupling: f64,
         /// The accepted bound.
         tolerance: f64,
     },

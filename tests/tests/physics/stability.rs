@@ -4,7 +4,7 @@
 //! the gravity-gradient attitude equations derived here by hand, and a periodic attitude
 //! motion checked by plain integration.
 
-use kane_models::RigidBody;
+use kane_models::{RigidBody, TwoBody};
 use kane_runtime::attitude::{dcm_from_321, euler_parameters_from_dcm};
 use kane_runtime::constants::{omega_rad_s, t_star_s, L_STAR_M, MU};
 use kane_runtime::coupled::{CoupledSystem, CoupledTolerances, ReferenceSource};
@@ -267,6 +267,76 @@ fn equilibrium_linearization_matches_the_analytic_attitude_equations() {
             }
         }
     }
+}
+
+/// The stacked rods of V.II (a 100 kg rod on each side of the joint, 10 m apart, the rotor's
+/// axis along a3) at rest at L1 with the rotor turning at `spin` rad/s relative to the bus.
+fn rods_linearized(spin: f64) -> Result<Linearization, kane_runtime::stability::StabilityError> {
+    let transverse = 833.5833333333334;
+    let rods = TwoBody {
+        omega: omega_rad_s(),
+        m_b: 100.0,
+        m_r: 100.0,
+        ib1: transverse,
+        ib2: transverse,
+        ib3: 0.5,
+        ir1: transverse,
+        ir2: transverse,
+        ir3: 0.5,
+        s3: 5.0,
+        j3: 5.0,
+        ..TwoBody::default()
+    };
+    let system = CoupledSystem::new(
+        rods,
+        Environment::default(),
+        ReferenceSource::Integrated(Dynamics::natural(Cr3bp::default())),
+    )?;
+    let mut q = SVector::<f64, 8>::zeros();
+    q[3] = 1.0;
+    let mut u = SVector::<f64, 7>::zeros();
+    u[3] = spin;
+    linearize(&system, LibrationPoint::L1, &q, &u)
+}
+
+/// A spinning rotor is a gyrostat: the rods with the rotor at 10 rad/s against the attitude
+/// equations of `analytic_attitude` for the composite about its center of mass (I1 = I2 =
+/// 2 x 833.58 + 50 kg x (10 m)^2, I3 = 0.5 + 0.5 kg m^2) with the rotor's momentum h = ir3
+/// beta' along b3 added by hand: I w' + w x (I w + h b3) = M adds -h/I1 (w2 + Omega th1) to
+/// w1' and h/I2 (w1 - Omega th2) to w2' (omega^{nb} as there); beta is left out (the motion
+/// does not depend on it) and beta'' = -w3' is zero to first order, as is w3' for this
+/// axisymmetric composite. Tolerance 1e-10 of the largest entry (7e-13 found): the root rests at
+/// O, so the center of mass is 5 m off the point, which moves the gravity gradient by no more
+/// than 3 x 5 m / L* = 4e-8 and here by less; a sign slip in h, or the inertia about B* in
+/// place of the center of mass, is off by order one. Without the spin the rods are unstable,
+/// with it stable (paper V.II, spin stabilisation).
+#[test]
+fn a_spinning_rotor_is_a_gyrostat_and_stabilises_the_rods() {
+    let (spin, ir3, transverse) = (10.0, 0.5, 833.5833333333334);
+    let lin = rods_linearized(spin).unwrap();
+    assert_eq!(lin.spinning, [4], "beta spins");
+    let it = 2.0 * transverse + 50.0 * 100.0;
+    let i = [it, it, 1.0];
+    let w = omega_rad_s();
+    let h = ir3 * spin;
+    let rigid = analytic_attitude(i, c2(LibrationPoint::L1));
+    let mut analytic = DMatrix::zeros(7, 7);
+    analytic.view_mut((0, 0), (6, 6)).copy_from(&rigid);
+    analytic[(3, 4)] -= h / i[0];
+    analytic[(3, 0)] -= h / i[0] * w;
+    analytic[(4, 3)] += h / i[1];
+    analytic[(4, 1)] -= h / i[1] * w;
+    let ts = t_star_s();
+    let unit = |k: usize| if k < 3 { 1.0 } else { 1.0 / ts };
+    let nd = |m: &DMatrix<f64>| DMatrix::from_fn(7, 7, |r, c| m[(r, c)] * unit(c) / unit(r) * ts);
+    let (model, analytic) = (nd(&lin.attitude()), nd(&analytic));
+    let err = (&model - &analytic).amax() / analytic.amax();
+    println!("rods at 10 rad/s: attitude block vs the gyrostat's {err:.1e}");
+    assert!(err < 1e-10, "{err:e}\n{model}\n{analytic}");
+    assert!(lin.attitude_spectrum().unwrap().stable);
+    let still = rods_linearized(0.0).unwrap();
+    assert!(still.spinning.is_empty());
+    assert!(!still.attitude_spectrum().unwrap().stable);
 }
 
 /// The whole reduced linearization's spectrum is the attitude's plus the translation's, and
