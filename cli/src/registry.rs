@@ -10,11 +10,10 @@ use std::sync::Arc;
 use kane_models::{GimballedPayload, LockedTwoBody, ReactionWheels, RigidBody, TwoBody};
 use kane_runtime::cr3bp::LibrationPoint;
 use kane_runtime::loads::user::{LoadSource, ModelInfo};
-use kane_runtime::stability::equilibrium::Linearization;
 use kane_runtime::{KaneModel, ModelSizes, SizeVisitor};
 
 use crate::derivative::{evaluate, Request, Response};
-use crate::equilibrium::linearize_scenario;
+use crate::equilibrium::{linearize_scenario, ScenarioEquilibrium};
 use crate::error::Error;
 use crate::scenario::Scenario;
 use crate::simulation::{joint_column_names, run_model, Report};
@@ -36,9 +35,13 @@ pub struct RegisteredModel {
     /// The joint columns of its `trajectory.csv` (`beta_deg`), the keys of `joint_extremes`.
     pub joint_columns: fn() -> Vec<String>,
     /// Linearizes a scenario's spacecraft at rest at a collinear point (`kane stability
-    /// equilibrium --scenario`).
-    pub equilibrium:
-        fn(&Scenario, &[RegisteredLoad], LibrationPoint) -> Result<Linearization, Error>,
+    /// equilibrium --scenario`), at the rest found from the scenario's if asked.
+    pub equilibrium: fn(
+        &Scenario,
+        &[RegisteredLoad],
+        LibrationPoint,
+        bool,
+    ) -> Result<ScenarioEquilibrium, Error>,
     /// The names of its q and u, in state order.
     pub state_names: fn() -> (Vec<&'static str>, Vec<&'static str>),
 }
@@ -224,16 +227,20 @@ impl Registry {
     }
 
     /// Linearizes a scenario's spacecraft, the model its `model.kind` names, at rest at
-    /// `point`.
+    /// `point` (at the rest found from the scenario's attitude and joints with `find`).
     pub fn equilibrium(
         &self,
         scenario: &Scenario,
         point: LibrationPoint,
-    ) -> Result<(&RegisteredModel, Linearization), Error> {
+        find: bool,
+    ) -> Result<(&RegisteredModel, ScenarioEquilibrium), Error> {
         let model = self
             .get(&scenario.model.kind)
             .map_err(|e| Error::key("model.kind", e.to_string()))?;
-        Ok((model, (model.equilibrium)(scenario, &self.loads, point)?))
+        Ok((
+            model,
+            (model.equilibrium)(scenario, &self.loads, point, find)?,
+        ))
     }
 
     /// The registered names, in registration order.

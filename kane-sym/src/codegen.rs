@@ -829,13 +829,7 @@ impl Emit<'_> {
         };
         let (mut springs, mut dampers) = (Vec::new(), Vec::new());
         for j in &model.joints {
-            let (JointKind::Revolute {
-                coordinate, speed, ..
-            }
-            | JointKind::Prismatic {
-                coordinate, speed, ..
-            }) = j.kind
-            else {
+            let Some((coordinate, speed)) = j.kind.single_axis() else {
                 continue;
             };
             if let Some(k) = j.forces.spring {

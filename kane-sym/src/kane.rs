@@ -675,13 +675,7 @@ impl Builder<'_> {
             position_a = Some(delta);
         }
         for j in &model.joints {
-            if let JointKind::Revolute {
-                coordinate, speed, ..
-            }
-            | JointKind::Prismatic {
-                coordinate, speed, ..
-            } = j.kind
-            {
+            if let Some((coordinate, speed)) = j.kind.single_axis() {
                 qdot[coordinate] = self.u[speed];
             }
             if let JointKind::Spherical {
@@ -711,13 +705,7 @@ impl Builder<'_> {
         let model = self.model;
         let mut energy = Vec::new();
         for j in &model.joints {
-            let (JointKind::Revolute {
-                coordinate, speed, ..
-            }
-            | JointKind::Prismatic {
-                coordinate, speed, ..
-            }) = j.kind
-            else {
+            let Some((coordinate, speed)) = j.kind.single_axis() else {
                 continue;
             };
             let f = j.forces;

@@ -49,7 +49,7 @@ pub enum StabilityCommand {
     /// along a (b1 toward the Moon along the Earth-Moon line, b3 along the orbit normal), or of
     /// a scenario's spacecraft, any registered model, at rest there.
     #[command(
-        after_help = "Examples:\n  kane stability equilibrium --point L1 --inertia 7.083,11.333,12.417 --json\n  kane stability equilibrium --point L1 --scenario scenarios/v2_rods_az5000_spin10.json\n\nWith --scenario: the scenario's model, parameters, environment and loads (a controller\nincluded), O at rest at the point in place of its reference orbit, the spacecraft at rest in\nthe rotating frame with its initial.orientation and initial.joints; a joint given a speed\nspins steadily (the motion must not depend on its angle, as for a balanced rotor). The\ninitial offset and body rates are not used."
+        after_help = "Examples:\n  kane stability equilibrium --point L1 --inertia 7.083,11.333,12.417 --json\n  kane stability equilibrium --point L1 --scenario scenarios/v2_rods_az5000_spin10.json\n  kane stability equilibrium --point L1 --scenario my_sat.json --find-rest --json\n\nWith --scenario: the scenario's model, parameters, environment and loads (a controller\nincluded), O at rest at the point in place of its reference orbit, the spacecraft at rest in\nthe rotating frame with its initial.orientation and initial.joints; a joint given a speed\nspins steadily (the motion must not depend on its angle, as for a balanced rotor). The\ninitial offset and body rates are not used. --find-rest first moves the attitude and the\njoints that do not spin to a rest by Newton's method, starting from the scenario's."
     )]
     Equilibrium {
         /// Libration point (L1, L2 or L3).
@@ -61,6 +61,10 @@ pub enum StabilityCommand {
         /// A scenario file whose spacecraft to linearize instead of the rigid body.
         #[arg(long, conflicts_with = "inertia")]
         scenario: Option<PathBuf>,
+        /// With --scenario: first find the rest nearest its attitude and joints (Newton's
+        /// method), and linearize there.
+        #[arg(long, requires = "scenario")]
+        find_rest: bool,
         /// Print one JSON object (with A and B) instead of a table.
         #[arg(long)]
         json: bool,
@@ -547,13 +551,15 @@ fn scenario_equilibrium(
     registry: &Registry,
     path: &Path,
     point: LibrationPoint,
+    find: bool,
     as_json: bool,
 ) -> Result<(), Error> {
     collinear(point)?;
     let s = load(path)?;
-    let (model, lin) = registry
-        .equilibrium(&s, point)
+    let (model, eq) = registry
+        .equilibrium(&s, point, find)
         .map_err(|e| e.in_file(path))?;
+    let lin = eq.linearization;
     let spectrum = lin.attitude_spectrum()?;
     let (q_names, u_names) = (model.state_names)();
     let spinning: Vec<&str> = lin.spinning.iter().map(|&c| q_names[c]).collect();
@@ -564,6 +570,12 @@ fn scenario_equilibrium(
             "stable": spectrum.stable,
             "attitude": spectrum_json(&spectrum),
             "spinning": spinning,
+            "rest": eq.found.as_ref().map(|f| json!({
+                "newton_steps": f.steps,
+                "residual_omega2": f.residual,
+                "orientation_euler_321_deg": f.orientation_321_deg,
+                "joints": f.joints.iter().map(|(n, v)| (n.clone(), json!(v))).collect::<serde_json::Map<_, _>>(),
+            })),
             "state": {"q_names": q_names, "q": lin.q, "u_names": u_names, "u": lin.u},
             "a": rows(&lin.a),
             "b": rows(&lin.b),
@@ -571,7 +583,7 @@ fn scenario_equilibrium(
         return stdout(&format!("{v}\n"));
     }
     let mut out = format!(
-        "model `{}` of {} at rest at {point}{}\nattitude and joints, the root held at O: {}\n",
+        "model `{}` of {} at rest at {point}{}\n",
         model.name,
         path.display(),
         if spinning.is_empty() {
@@ -579,6 +591,22 @@ fn scenario_equilibrium(
         } else {
             format!(", spinning steadily: {}", spinning.join(", "))
         },
+    );
+    if let Some(f) = &eq.found {
+        let [a, b, c] = f.orientation_321_deg;
+        let _ = write!(
+            out,
+            "rest found in {} Newton steps (accelerations {:.1e} Omega^2): orientation euler_321_deg [{a:.9}, {b:.9}, {c:.9}]",
+            f.steps, f.residual
+        );
+        for (name, v) in &f.joints {
+            let _ = write!(out, ", {name} {v:.9}");
+        }
+        out.push('\n');
+    }
+    let _ = writeln!(
+        out,
+        "attitude and joints, the root held at O: {}",
         yes(spectrum.stable)
     );
     eigenvalue_lines(&mut out, &spectrum);
@@ -606,14 +634,15 @@ pub fn run(registry: &Registry, cmd: StabilityCommand) -> Result<(), Error> {
         StabilityCommand::Equilibrium {
             point,
             scenario: Some(path),
+            find_rest,
             json,
             ..
-        } => scenario_equilibrium(registry, &path, point, json),
+        } => scenario_equilibrium(registry, &path, point, find_rest, json),
         StabilityCommand::Equilibrium {
             point,
             inertia,
             json,
-            scenario: None,
+            ..
         } => equilibrium(point, inertia.0, json),
         StabilityCommand::Map {
             point,

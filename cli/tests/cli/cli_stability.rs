@@ -75,6 +75,20 @@ fn eigenvalues(args: &[&str]) -> Vec<(f64, f64)> {
     e
 }
 
+/// `kane stability equilibrium --point L1 --scenario path` and `more`.
+fn at_rest(path: &str, more: &[&str]) -> super::common::Outcome {
+    let mut args = vec![
+        "stability",
+        "equilibrium",
+        "--point",
+        "L1",
+        "--scenario",
+        path,
+    ];
+    args.extend(more);
+    run(&args)
+}
+
 #[test]
 fn a_scenarios_spacecraft_is_linearized_at_rest() {
     let dir = scratch("stability-scenario");
@@ -103,14 +117,7 @@ fn a_scenarios_spacecraft_is_linearized_at_rest() {
     // spinning (beta left out: 7 attitude slots, theta, omega and beta').
     let mut rods = scenario_json("v2_rods_az5000_spin10");
     let spinning = write_scenario(&dir, "spinning", &rods);
-    let out = run(&[
-        "stability",
-        "equilibrium",
-        "--point",
-        "L1",
-        "--scenario",
-        &spinning,
-    ]);
+    let out = at_rest(&spinning, &[]);
     assert_eq!(out.code, Some(0), "{}", out.stderr);
     assert!(
         out.stdout.contains("spinning steadily: beta")
@@ -121,14 +128,7 @@ fn a_scenarios_spacecraft_is_linearized_at_rest() {
     assert_eq!(out.stdout.lines().filter(|l| l.contains("1/s")).count(), 7);
     rods["initial"]["joints"]["u4_rad_s"] = serde_json::json!(0.0);
     let still = write_scenario(&dir, "still", &rods);
-    let out = run(&[
-        "stability",
-        "equilibrium",
-        "--point",
-        "L1",
-        "--scenario",
-        &still,
-    ]);
+    let out = at_rest(&still, &[]);
     assert!(
         out.stdout.contains("the root held at O: unstable"),
         "{}",
@@ -144,28 +144,52 @@ fn a_scenarios_spacecraft_is_linearized_at_rest() {
         ("speed_rotor_offset_10rad_s", "not an equilibrium"),
     ] {
         let path = write_scenario(&dir, name, &scenario_json(name));
-        let out = run(&[
-            "stability",
-            "equilibrium",
-            "--point",
-            "L1",
-            "--scenario",
-            &path,
-        ]);
+        let out = at_rest(&path, &[]);
         assert_eq!(out.code, Some(1), "{name}: {out:?}");
         assert!(out.error_line().contains(want), "{name}: {}", out.stderr);
     }
-    let out = run(&[
-        "stability",
-        "equilibrium",
-        "--point",
-        "L1",
-        "--scenario",
-        &rigid,
-        "--inertia",
-        "1,2,2",
-    ]);
+    let out = at_rest(&rigid, &["--inertia", "1,2,2"]);
     assert_eq!(out.code, Some(2), "one body or the other: {}", out.stderr);
+}
+
+#[test]
+fn the_rest_is_found_from_the_scenarios_attitude() {
+    let dir = scratch("stability-rest");
+    // The wheel spacecraft 39 deg off `a`, its controller taken out: Newton's method finds a
+    // rest (tests/tests/physics/stability.rs checks it against the whole spacecraft's principal
+    // axes) and the linearization there.
+    let mut wheels = scenario_json("wheels_slew_az5000");
+    wheels["environment"]["loads"] = serde_json::json!([]);
+    let free = write_scenario(&dir, "free", &wheels);
+    let args = |path: &str| at_rest(path, &["--find-rest", "--json"]);
+    let out = args(&free);
+    assert_eq!(out.code, Some(0), "{}", out.stderr);
+    let v: serde_json::Value = serde_json::from_str(&out.stdout).unwrap();
+    let rest = &v["rest"];
+    assert!(rest["residual_omega2"].as_f64().unwrap() <= 1e-12, "{rest}");
+    assert_eq!(
+        rest["orientation_euler_321_deg"].as_array().unwrap().len(),
+        3
+    );
+    for joint in ["a1_deg", "a2_deg", "a3_deg"] {
+        assert!(rest["joints"][joint].is_number(), "{joint}: {rest}");
+    }
+    // The rest's attitude is the state linearized.
+    let q: Vec<f64> = serde_json::from_value(v["state"]["q"].clone()).unwrap();
+    assert!((q[..4].iter().map(|x| x * x).sum::<f64>() - 1.0).abs() < 1e-12);
+    // With its PD law holding the target the wheels spin up against the gravity gradient: no
+    // rest, one error line.
+    let held = write_scenario(&dir, "held", &scenario_json("wheels_slew_az5000"));
+    let out = args(&held);
+    assert_eq!(out.code, Some(1), "{out:?}");
+    assert!(out.error_line().contains("no rest found"), "{}", out.stderr);
+    let out = run(&["stability", "equilibrium", "--point", "L1", "--find-rest"]);
+    assert_eq!(
+        out.code,
+        Some(2),
+        "--find-rest needs --scenario: {}",
+        out.stderr
+    );
 }
 
 #[test]

@@ -140,6 +140,22 @@ pub enum JointKind {
     Weld,
 }
 
+impl JointKind {
+    /// A revolute or prismatic joint's coordinate (index into q) and speed (index into u), the
+    /// slots its spring, damper and actuator act on; `None` for the others.
+    pub fn single_axis(&self) -> Option<(usize, usize)> {
+        match *self {
+            JointKind::Revolute {
+                coordinate, speed, ..
+            }
+            | JointKind::Prismatic {
+                coordinate, speed, ..
+            } => Some((coordinate, speed)),
+            _ => None,
+        }
+    }
+}
+
 /// A joint between two bodies, from `joint(kind(Parent -> Child, ..))`.
 #[derive(Clone, Debug)]
 pub struct Joint {

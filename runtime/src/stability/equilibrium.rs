@@ -9,8 +9,9 @@
 //! rotation theta of b about its own axes, eps = eps0 (x) (theta/2, 1) (Hamilton product, scalar
 //! last), in place of the Euler parameters.
 
-use nalgebra::{Complex, DMatrix, Matrix3, SVector, Vector3};
+use nalgebra::{Complex, DMatrix, SVector};
 
+use super::chart::{check_unit, Chart, ChartSlot};
 use super::error::StabilityError;
 use super::stm::eigenvalues_by_modulus;
 use crate::constants::{omega_rad_s, t_star_s, L_STAR_M};
@@ -44,7 +45,8 @@ pub struct Linearization {
     pub b: DMatrix<f64>,
     /// A in the chart z = (theta (3, rad), the other q, u): (NQ + NU - 1) square.
     pub reduced: DMatrix<f64>,
-    /// The unit of each slot of z (see `chart_units`), for well-scaled eigenvalues.
+    /// The unit of each slot of z (1 for rotations and joint coordinates, L* for delta, 1/t*
+    /// and L*/t* for the speeds), for well-scaled eigenvalues.
     pub units: Vec<f64>,
     /// Indices in z of the attitude subsystem: theta, joint coordinates, omega^{ab} and the joint
     /// speeds (everything but delta and the root's linear speeds). For one rigid body the
@@ -86,6 +88,9 @@ impl Spectrum {
         let scaled = DMatrix::from_fn(m.nrows(), m.ncols(), |i, j| {
             m[(i, j)] * units[j] / units[i] * ts
         });
+        // Entries below the rounding of the largest are noise of cancelled terms (1e-40 of it
+        // about a spherical joint); left in, balancing scales their rows and columns by as much
+        // and the Schur iteration fails.
         let eigenvalues: Vec<Complex<f64>> = eigenvalues_by_modulus(scaled)?
             .into_iter()
             .map(|e| e / ts)
@@ -103,88 +108,49 @@ impl Spectrum {
     }
 }
 
-/// The 4 x 3 matrix E(eps) with d eps = E theta for a small rotation theta about the body axes:
-/// eps (x) (theta/2, 1) = eps + E theta; E^T E = 1/4 for unit eps.
-pub fn chart_basis(eps: &[f64; 4]) -> nalgebra::Matrix4x3<f64> {
-    let v = Vector3::new(eps[0], eps[1], eps[2]);
-    let top = (Matrix3::identity() * eps[3] + v.cross_matrix()) * 0.5;
-    let mut e = nalgebra::Matrix4x3::zeros();
-    e.fixed_view_mut::<3, 3>(0, 0).copy_from(&top);
-    e.fixed_view_mut::<1, 3>(3, 0)
-        .copy_from(&(-v.transpose() * 0.5));
-    e
-}
-
-/// Checks | |eps| - 1 | <= 1e-9.
-pub fn check_unit(eps: &[f64; 4]) -> Result<(), StabilityError> {
-    let n = eps.iter().map(|x| x * x).sum::<f64>().sqrt();
-    if (n - 1.0).abs() <= 1e-9 {
-        Ok(())
-    } else {
-        Err(StabilityError::NotUnit(*eps))
-    }
-}
-
-/// The chart maps of a state x of `n` slots whose Euler parameters sit at `orientation`, about
-/// Euler parameters `eps`: x = T z and z = S x for tangent changes, z = (theta, the other slots
-/// of x in order), S T = 1.
-pub fn chart_maps(
-    orientation: &[usize; 4],
-    eps: &[f64; 4],
-    n: usize,
-) -> (DMatrix<f64>, DMatrix<f64>) {
-    let e = chart_basis(eps);
-    let mut t = DMatrix::zeros(n, n - 1);
-    let mut s = DMatrix::zeros(n - 1, n);
-    for (r, &i) in orientation.iter().enumerate() {
-        for k in 0..3 {
-            t[(i, k)] = e[(r, k)];
-            s[(k, i)] = 4.0 * e[(r, k)];
-        }
-    }
-    for (z, i) in (0..n).filter(|i| !orientation.contains(i)).enumerate() {
-        t[(i, z + 3)] = 1.0;
-        s[(z + 3, i)] = 1.0;
-    }
-    (t, s)
-}
-
-/// The slots of x = (q, u) other than the Euler parameters, in order (z's slots after theta).
-fn other_slots(root: &FloatingRoot, nq: usize, nu: usize) -> impl Iterator<Item = usize> + '_ {
-    (0..nq + nu).filter(move |i| *i >= nq || !root.orientation.contains(i))
-}
-
 /// True for the root's translation slots of x = (q, u): delta and the linear speeds.
-fn is_translation(root: &FloatingRoot, nq: usize, i: usize) -> bool {
+pub(super) fn is_translation(root: &FloatingRoot, nq: usize, i: usize) -> bool {
     (i < nq && root.position.contains(&i)) || (i >= nq && root.linear.contains(&(i - nq)))
 }
 
-/// Indices in z (see [`chart_maps`], x = (q, u)) of everything but the root's translation.
-fn attitude_indices(root: &FloatingRoot, nq: usize, nu: usize) -> Vec<usize> {
-    (0..3)
+/// The slots of q holding Euler parameters: the root's, then each spherical joint's.
+pub(super) fn orientation_sets<
+    M,
+    const NQ: usize,
+    const NU: usize,
+    const NB: usize,
+    const NA: usize,
+>(
+    root: &FloatingRoot,
+) -> Vec<[usize; 4]>
+where
+    M: KaneModel<NQ, NU, NB, NA>,
+{
+    std::iter::once(root.orientation)
         .chain(
-            other_slots(root, nq, nu)
-                .enumerate()
-                .filter(|(_, i)| !is_translation(root, nq, *i))
-                .map(|(z, _)| z + 3),
+            M::JOINTS
+                .iter()
+                .filter_map(|j| match (j.kind, j.coordinate) {
+                    (JointType::Spherical, Some(c)) => Some([c, c + 1, c + 2, c + 3]),
+                    _ => None,
+                }),
         )
         .collect()
 }
 
-/// A natural unit of each slot of z: 1 for theta and the joint coordinates (rad, or m), L* for
-/// delta (m), 1/t* for the angular and joint speeds, L*/t* for the root's linear speeds.
-fn chart_units(root: &FloatingRoot, nq: usize, nu: usize) -> Vec<f64> {
+/// A natural unit of a slot of z: 1 for a rotation and the joint coordinates (rad, or m), L*
+/// for delta (m), 1/t* for the angular and joint speeds, L*/t* for the root's linear speeds.
+fn chart_unit(root: &FloatingRoot, nq: usize, slot: ChartSlot) -> f64 {
     let ts = t_star_s();
-    let unit = |i: usize| match (i < nq, is_translation(root, nq, i)) {
-        (true, true) => L_STAR_M,
-        (true, false) => 1.0,
-        (false, true) => L_STAR_M / ts,
-        (false, false) => 1.0 / ts,
-    };
-    vec![1.0; 3]
-        .into_iter()
-        .chain(other_slots(root, nq, nu).map(unit))
-        .collect()
+    match slot {
+        ChartSlot::Turn { .. } => 1.0,
+        ChartSlot::Slot(i) => match (i < nq, is_translation(root, nq, i)) {
+            (true, true) => L_STAR_M,
+            (true, false) => 1.0,
+            (false, true) => L_STAR_M / ts,
+            (false, false) => 1.0 / ts,
+        },
+    }
 }
 
 /// The reference state at rest at a collinear `point` of `model`.
@@ -222,13 +188,16 @@ where
             "the equilibrium needs a natural reference: O rests at the libration point only without a sail".into(),
         ));
     }
-    let eps = system.root.orientation.map(|i| q[i]);
-    check_unit(&eps)?;
+    let root = &system.root;
+    let sets = orientation_sets::<M, NQ, NU, NB, NA>(root);
+    let eps: Vec<[f64; 4]> = sets.iter().map(|o| o.map(|i| q[i])).collect();
+    for e in &eps {
+        check_unit(e)?;
+    }
     let reference = rest_at(&dynamics.model, point)?;
     let (qd, ud, jac, _) = system.derivatives_with_jacobian(0.0, &reference, q, u);
     let spinning = spinning_joints::<M, NQ, NU, NB, NA>(u);
     let w = omega_rad_s();
-    let root = &system.root;
     let (slot, residual) = qd
         .iter()
         .zip(M::Q_NAMES)
@@ -270,22 +239,17 @@ where
         b.view_mut((NQ, 6 * i + 3), (NU, 3))
             .copy_from(&jac.udot_torque[i]);
     }
-    let (t, s) = chart_maps(&system.root.orientation, &eps, NQ + NU);
-    let reduced = &s * &a * &t;
-    let units = chart_units(&system.root, NQ, NU);
-    // z's slots: theta, then x's other slots in order.
-    let z_slots: Vec<Option<usize>> = [None; 3]
-        .into_iter()
-        .chain(other_slots(&system.root, NQ, NU).map(Some))
+    let chart = Chart::new(&sets, &eps, n);
+    let reduced = &chart.s * &a * &chart.t;
+    let units: Vec<f64> = chart
+        .slots
+        .iter()
+        .map(|&z| chart_unit(root, NQ, z))
         .collect();
-    let z_of = |i: usize| {
-        z_slots
-            .iter()
-            .position(|x| *x == Some(i))
-            .expect("a slot of z")
-    };
     for &c in &spinning {
-        let z = z_of(c);
+        let z = chart
+            .position(c)
+            .expect("a joint coordinate is a slot of z");
         let coupling = (0..reduced.nrows())
             .map(|r| (reduced[(r, z)] * units[z] / units[r]).abs() * t_star_s())
             .fold(0.0, f64::max);
@@ -297,15 +261,18 @@ where
             });
         }
     }
-    let drop: Vec<usize> = spinning.iter().map(|&c| z_of(c)).collect();
-    let attitude: Vec<usize> = attitude_indices(&system.root, NQ, NU);
-    let kept = |v: &[usize]| -> Vec<usize> {
-        (0..z_slots.len())
-            .filter(|z| !drop.contains(z) && v.contains(z))
-            .map(|z| z - drop.iter().filter(|d| **d < z).count())
-            .collect()
-    };
-    let keep: Vec<usize> = (0..z_slots.len()).filter(|z| !drop.contains(z)).collect();
+    // z without the spinning joints' angles; its attitude slots are all but the translation's.
+    let keep: Vec<usize> = (0..chart.slots.len())
+        .filter(|&z| !matches!(chart.slots[z], ChartSlot::Slot(i) if spinning.contains(&i)))
+        .collect();
+    let attitude_indices = keep
+        .iter()
+        .enumerate()
+        .filter(
+            |(_, &z)| !matches!(chart.slots[z], ChartSlot::Slot(i) if is_translation(root, NQ, i)),
+        )
+        .map(|(k, _)| k)
+        .collect();
     Ok(Linearization {
         point,
         q: q.iter().copied().collect(),
@@ -313,7 +280,7 @@ where
         a,
         b,
         reduced: reduced.select_rows(&keep).select_columns(&keep),
-        attitude_indices: kept(&attitude),
+        attitude_indices,
         units: keep.iter().map(|&z| units[z]).collect(),
         spinning,
     })
@@ -321,7 +288,13 @@ where
 
 /// The coordinates (indices into q) of the revolute and prismatic joints whose speed in `u`
 /// is not zero.
-fn spinning_joints<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize>(
+pub(super) fn spinning_joints<
+    M,
+    const NQ: usize,
+    const NU: usize,
+    const NB: usize,
+    const NA: usize,
+>(
     u: &SVector<f64, NU>,
 ) -> Vec<usize>
 where

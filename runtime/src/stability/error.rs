@@ -69,6 +69,14 @@ pub enum StabilityError {
         /// Largest scaled residual reached.
         residual: f64,
     },
+    /// Newton's method found no rest (attitude and joints) near the start.
+    #[error("no rest found near the given attitude and joints: after {iterations} Newton steps the largest angular or joint acceleration is {residual:e} Omega^2 (per rad or m); a controller that holds an attitude against the gravity gradient with reaction wheels or motors spins them up, which is no rest")]
+    NoRest {
+        /// Newton steps taken.
+        iterations: usize,
+        /// The largest |u'| / Omega^2 of the attitude and joints reached.
+        residual: f64,
+    },
     /// A Newton step's linear system was singular (a Floquet multiplier at 1).
     #[error("singular periodicity Jacobian: a Floquet multiplier is at 1")]
     Singular,

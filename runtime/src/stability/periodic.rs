@@ -18,7 +18,7 @@
 
 use nalgebra::{Complex, DMatrix, DVector, SVector};
 
-use super::equilibrium::{chart_basis, chart_maps, check_unit};
+use super::chart::{check_unit, turned, Chart};
 use super::error::StabilityError;
 use super::stm::{eigenvalues_by_modulus, propagate};
 use crate::constants::t_star_s;
@@ -124,16 +124,6 @@ fn chart_scales(slots: &[usize], nq: usize) -> Vec<f64> {
     s
 }
 
-/// Hamilton product eps (x) (theta/2, 1), normalised (scalar part last).
-fn rotate(eps: &[f64; 4], theta: &[f64]) -> [f64; 4] {
-    let e = chart_basis(eps);
-    let mut out = *eps;
-    for (r, o) in out.iter_mut().enumerate() {
-        *o += (0..3).map(|k| e[(r, k)] * theta[k]).sum::<f64>();
-    }
-    crate::attitude::normalized_euler_parameters(&out)
-}
-
 /// Finds by Newton's method an attitude motion that repeats after `opts.periods` periods of
 /// `orbit`, from the guess (q, u) at t = 0 (the orbit's `state0`). The system's reference must
 /// be `orbit`'s dynamics integrated alongside; NX = 6 + NQ + NU and NP = NX (NX + 1).
@@ -187,7 +177,7 @@ pub fn periodic_attitude<
             }
         }
         let eps0 = [x0[0], x0[1], x0[2], x0[3]];
-        let (t, s) = chart_maps(&[0, 1, 2, 3], &eps0, na);
+        let Chart { t, s, .. } = Chart::new(&[[0, 1, 2, 3]], &[eps0], na);
         let dx = DVector::from_iterator(na, x1.iter().zip(&x0).map(|(a, b)| a - b));
         let residual = &s * dx;
         let scaled = residual
@@ -227,7 +217,7 @@ pub fn periodic_attitude<
             .lu()
             .solve(&(-residual))
             .ok_or(StabilityError::Singular)?;
-        let eps = rotate(&eps0, &dz.as_slice()[..3]);
+        let eps = turned(&eps0, &dz.as_slice()[..3]);
         for k in 0..4 {
             q[root.orientation[k]] = eps[k];
         }

@@ -200,16 +200,17 @@ pub fn eigenvalues_by_modulus(m: DMatrix<f64>) -> Result<Vec<Complex<f64>>, Stab
     if n == 0 || m.iter().any(|v| !v.is_finite()) {
         return Err(StabilityError::Eigenvalues(n));
     }
-    let mut m = m;
-    balance_parlett_reinsch(&mut m);
-    let scale = m.amax();
+    let mut balanced = m.clone();
+    balance_parlett_reinsch(&mut balanced);
     // nalgebra's Francis iteration has no exceptional shifts, so an unlucky matrix can cycle;
-    // another diagonal shift changes the iteration and is tried before giving up.
-    let mut e = SHIFTS
+    // another diagonal shift changes the iteration and is tried before giving up, and then the
+    // matrix as it came (balancing made the iteration cycle on the linearization about a rest
+    // of the gimballed payload, which it solves as given).
+    let mut e = [balanced, m]
         .iter()
-        .find_map(|&c| {
-            let shift = c * scale;
-            let shifted = &m + DMatrix::identity(n, n) * shift;
+        .flat_map(|m| SHIFTS.iter().map(move |&c| (m, c * m.amax())))
+        .find_map(|(m, shift)| {
+            let shifted = m + DMatrix::identity(n, n) * shift;
             Schur::try_new(shifted, f64::EPSILON, SCHUR_ITERATIONS_PER_ROW * n).map(|schur| {
                 schur
                     .complex_eigenvalues()

@@ -1,6 +1,7 @@
 //! The physics tests, one module per area, in one test binary (the snapshots stay in their
 //! own, since insta names snapshot files by module path).
 
+mod bodies;
 mod coupled;
 mod guards;
 mod inertia_products;

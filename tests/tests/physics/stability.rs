@@ -4,18 +4,22 @@
 //! the gravity-gradient attitude equations derived here by hand, and a periodic attitude
 //! motion checked by plain integration.
 
-use kane_models::{RigidBody, TwoBody};
+use kane_models::{ReactionWheels, RigidBody, TwoBody};
 use kane_runtime::attitude::{dcm_from_321, euler_parameters_from_dcm};
 use kane_runtime::constants::{omega_rad_s, t_star_s, L_STAR_M, MU};
 use kane_runtime::coupled::{CoupledSystem, CoupledTolerances, ReferenceSource};
 use kane_runtime::cr3bp::{halo_orbit, Branch, Cr3bp, Dynamics, LibrationPoint, LinearModes};
 use kane_runtime::integrate::{integrate, Dop853, Options};
 use kane_runtime::loads::Environment;
-use kane_runtime::nalgebra::{DMatrix, SMatrix, SVector};
+use kane_runtime::nalgebra::{DMatrix, Matrix3, SMatrix, SVector};
 use kane_runtime::stability::equilibrium::{linearize, Linearization};
 use kane_runtime::stability::map::{inertias_from_ratios, AttitudeModes};
 use kane_runtime::stability::periodic::{periodic_attitude, ShootingOptions};
+use kane_runtime::stability::rest::find_rest;
 use kane_runtime::stability::stm::{monodromy, propagate};
+use kane_runtime::KaneModel;
+
+use super::bodies::{mass_mean, wheel_spacecraft};
 
 type Sys = CoupledSystem<RigidBody, 7, 6, 1>;
 
@@ -339,6 +343,80 @@ fn a_spinning_rotor_is_a_gyrostat_and_stabilises_the_rods() {
     assert!(!still.attitude_spectrum().unwrap().stable);
 }
 
+/// The inertia of all the bodies about their common center of mass, a components (kg m^2).
+fn composite_inertia_in_a<
+    M: KaneModel<NQ, NU, NB, NA>,
+    const NQ: usize,
+    const NU: usize,
+    const NB: usize,
+    const NA: usize,
+>(
+    model: &M,
+    q: &SVector<f64, NQ>,
+) -> Matrix3<f64> {
+    let kin = model.kinematics(q, &SVector::zeros());
+    let mass = model.mass_properties();
+    let center = mass_mean(&kin, &mass, |k| k.position);
+    kin.iter()
+        .zip(&mass)
+        .map(|(k, m)| {
+            let r = k.position - center;
+            k.dcm * m.inertia * k.dcm.transpose()
+                + (Matrix3::identity() * r.norm_squared() - r * r.transpose()) * m.mass
+        })
+        .sum()
+}
+
+/// The rest `find_rest` finds for the reaction-wheel spacecraft from 30, -20, 10 deg (3-2-1)
+/// off `a`, against the condition for a rigid spacecraft at rest at a collinear point, derived
+/// from mass properties alone: the gravity-gradient torque 3 c2 Omega^2 a1 x I a1 and the
+/// frame's Omega^2 a3 x I a3 both vanish only when a1 and a3 are principal axes of the whole
+/// spacecraft's inertia about its center of mass, so every product of inertia in a components
+/// is zero. The wheels (3 kg at 0.4 m along each bus axis) tilt those axes from the bus's by
+/// about 0.03 deg, so the products at the bus's own alignment are about 1e-2 kg m^2 (1e-4 of the
+/// largest moment). At the rest they are 4e-11 of it, bound 1e-9: the model's gravity is each
+/// primary's whole point-mass pull on each body, whose terms beyond the tidal (second-order)
+/// ones add torques of relative size up to r / d = 0.4 m / 58 000 km = 7e-9 (the wheels' reach
+/// over the Moon's distance), which the condition leaves out.
+#[test]
+fn the_wheel_spacecraft_rests_with_its_whole_principal_axes_along_a() {
+    let wheels = ReactionWheels {
+        omega: omega_rad_s(),
+        ..wheel_spacecraft()
+    };
+    let system = CoupledSystem::new(
+        wheels,
+        Environment::default(),
+        ReferenceSource::Integrated(Dynamics::natural(Cr3bp::default())),
+    )
+    .unwrap();
+    let products = |q: &SVector<f64, 10>| {
+        let i = composite_inertia_in_a(&wheels, q);
+        (
+            i[(0, 1)].abs().max(i[(0, 2)].abs()).max(i[(1, 2)].abs()),
+            i.amax(),
+        )
+    };
+    let mut aligned = SVector::<f64, 10>::zeros();
+    aligned[3] = 1.0;
+    let (off, _) = products(&aligned);
+    assert!(off > 1e-3, "the wheels tilt the principal axes: {off:e}");
+    let start =
+        euler_parameters_from_dcm(&dcm_from_321([30.0_f64, -20.0, 10.0].map(f64::to_radians)));
+    let mut q = aligned;
+    q.fixed_rows_mut::<4>(0).copy_from_slice(&start);
+    let rest = find_rest(&system, LibrationPoint::L1, &q, &SVector::zeros()).unwrap();
+    let (off, largest) = products(&rest.q);
+    println!(
+        "wheels: rest in {} steps, accelerations {:.1e} Omega^2, products {off:.1e} of {largest:.1} kg m^2",
+        rest.steps, rest.residual
+    );
+    assert!(off < 1e-9 * largest, "{off:e}");
+    assert!(rest.residual <= 1e-12);
+    // It is an equilibrium of `linearize` there.
+    linearize(&system, LibrationPoint::L1, &rest.q, &SVector::zeros()).unwrap();
+}
+
 /// The whole reduced linearization's spectrum is the attitude's plus the translation's, and
 /// the translation's is the CR3BP's about the point (`cr3bp::linear`): +-lambda, +-i omega_p,
 /// +-i omega_v, over t*.
@@ -470,7 +548,7 @@ fn periodic_attitude_repeats_and_its_multipliers_are_those_of_the_flow() {
     let v = svd.v_t.unwrap().row(smallest).transpose();
     let h = 1e-7;
     let e0 = [sol.q[0], sol.q[1], sol.q[2], sol.q[3]];
-    let e = kane_runtime::stability::equilibrium::chart_basis(&e0);
+    let e = kane_runtime::stability::chart::chart_basis(&e0);
     let mut yp = y0;
     for r in 0..4 {
         yp[6 + r] += h * (0..3).map(|k| e[(r, k)] * v[k]).sum::<f64>();
@@ -521,7 +599,7 @@ fn stable_and_unstable_periodic_attitudes_fly_as_their_multipliers_say() {
         let y0 = system.join::<19>(&orbit.state0, &sol.q, &sol.u).unwrap();
         // A generic perturbation: 1e-4 rad about each body axis, 1e-4 Omega in each rate.
         let mut y = y0;
-        let e = kane_runtime::stability::equilibrium::chart_basis(&[y0[6], y0[7], y0[8], y0[9]]);
+        let e = kane_runtime::stability::chart::chart_basis(&[y0[6], y0[7], y0[8], y0[9]]);
         for r in 0..4 {
             y[6 + r] += 1e-4 * (e[(r, 0)] + e[(r, 1)] + e[(r, 2)]);
         }

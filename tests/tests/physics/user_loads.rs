@@ -19,6 +19,8 @@ use kane_runtime::model::Loads;
 use kane_runtime::nalgebra::{SVector, Vector3};
 use kane_runtime::KaneModel;
 
+use super::bodies::{mass_mean, wheel_spacecraft};
+
 const IDENTITY: [f64; 4] = [0.0, 0.0, 0.0, 1.0];
 
 fn rigid_body() -> RigidBody {
@@ -149,20 +151,6 @@ fn a_pd_controller_brings_a_large_error_to_the_target() {
     assert!(final_rate < 1e-5, "{final_rate} rad/s");
 }
 
-fn wheel_spacecraft() -> ReactionWheels {
-    ReactionWheels {
-        omega: 0.0,
-        m_b: 200.0,
-        ib1: 40.0,
-        ib2: 55.0,
-        ib3: 70.0,
-        m_w: 3.0,
-        j_axial: 0.05,
-        j_transverse: 0.03,
-        d: 0.4,
-    }
-}
-
 /// Total angular momentum about G*, `a` components (N m s), with `a` inertial (omega = 0).
 fn angular_momentum(
     model: &ReactionWheels,
@@ -171,19 +159,8 @@ fn angular_momentum(
 ) -> Vector3<f64> {
     let k = model.kinematics(q, u);
     let m = model.mass_properties();
-    let total: f64 = m.iter().map(|b| b.mass).sum();
-    let rg = k
-        .iter()
-        .zip(&m)
-        .map(|(k, b)| k.position * b.mass)
-        .sum::<Vector3<f64>>()
-        / total;
-    let vg = k
-        .iter()
-        .zip(&m)
-        .map(|(k, b)| k.dcm * k.velocity * b.mass)
-        .sum::<Vector3<f64>>()
-        / total;
+    let rg = mass_mean(&k, &m, |k| k.position);
+    let vg = mass_mean(&k, &m, |k| k.dcm * k.velocity);
     k.iter()
         .zip(&m)
         .map(|(k, b)| {
