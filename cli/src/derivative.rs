@@ -164,6 +164,15 @@ where
     }
     let env = environment(&request.environment)?;
     let inputs = match &request.actuators {
+        Some(v) if NA == 0 && !v.is_empty() => {
+            return Err(Error::key(
+                "actuators",
+                format!(
+                    "model `{}` has no actuator inputs (no joint declares `actuator = ..`)",
+                    request.model
+                ),
+            ))
+        }
         Some(v) => vector::<NA>("actuators", v)?,
         None => [0.0; NA],
     };

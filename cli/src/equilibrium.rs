@@ -30,7 +30,7 @@ pub struct ScenarioEquilibrium {
 pub struct FoundRest {
     /// Newton steps taken.
     pub steps: usize,
-    /// The largest |u'| / Omega^2 of the attitude and joints there.
+    /// The largest |u'| / Omega^2 of the attitude and joints there, each over its row's scale.
     pub residual: f64,
     /// The root's orientation relative to `a`, 3-2-1 Euler angles (deg).
     pub orientation_321_deg: [f64; 3],
@@ -53,6 +53,12 @@ pub fn linearize_scenario<M, const NQ: usize, const NU: usize, const NB: usize, 
 where
     M: KaneModel<NQ, NU, NB, NA> + Default,
 {
+    if s.environment.sail.is_some() {
+        return Err(Error::key(
+            "environment.sail",
+            "a rest at a libration point is about the natural CR3BP's point (the sunlight turns in the rotating frame): leave the sail out",
+        ));
+    }
     let model = configured::<M, NQ, NU, NB, NA>(s)?;
     let root = M::FLOATING_ROOT
         .ok_or_else(|| Error::key("model.kind", "the model has no floating root"))?;

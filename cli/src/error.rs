@@ -96,7 +96,7 @@ pub enum Error {
         unit: &'static str,
     },
     /// Principal inertias that no body can have.
-    #[error("principal inertias of body {body} ({}, {}, {}) kg m^2 violate the triangle inequality", rounded(*.i1), rounded(*.i2), rounded(*.i3))]
+    #[error("principal inertias of body {body} ({}, {}, {}) kg m^2 {}", rounded(*.i1), rounded(*.i2), rounded(*.i3), if *.i1 < 0.0 || *.i2 < 0.0 || *.i3 < 0.0 { "include a negative one: a moment of inertia is not negative" } else { "violate the triangle inequality (each at most the sum of the other two)" })]
     Triangle {
         /// The body's name.
         body: String,
@@ -205,11 +205,14 @@ pub fn parse_value<T: serde::de::DeserializeOwned>(
 
 /// A deserialisation error of `what` with its key path and, for a misspelt name, the nearest.
 fn keyed<E: std::fmt::Display>(e: serde_path_to_error::Error<E>, what: &str) -> Error {
+    // `?` is a key the parser had not read yet (the text ended inside a map, say): the path
+    // stops before it.
     let path = e.path().to_string();
+    let path = path.trim_end_matches(".?");
     let inner = with_suggestion(&e.into_inner().to_string());
     Error::Json {
         what: what.into(),
-        message: if path == "." {
+        message: if path == "." || path == "?" {
             inner
         } else {
             format!("key `{path}`: {inner}")

@@ -44,6 +44,8 @@ pub struct RegisteredModel {
     ) -> Result<ScenarioEquilibrium, Error>,
     /// The names of its q and u, in state order.
     pub state_names: fn() -> (Vec<&'static str>, Vec<&'static str>),
+    /// The keys its scenarios' `model.params` must give.
+    pub parameter_keys: fn() -> Vec<&'static str>,
 }
 
 /// Builds a user load source from the parameters of its `environment.loads` entry (every key
@@ -139,6 +141,7 @@ impl<M: Default + Sync> SizeVisitor<M> for Entries {
             joint_columns: joint_column_names::<M, NQ, NU, NB, NA>,
             equilibrium: linearize_scenario::<M, NQ, NU, NB, NA>,
             state_names: || (M::Q_NAMES.to_vec(), M::U_NAMES.to_vec()),
+            parameter_keys: crate::validate::parameter_keys::<M, NQ, NU, NB, NA>,
         }
     }
 }

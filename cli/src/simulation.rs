@@ -383,6 +383,9 @@ impl ColumnNames {
 pub struct Trajectory {
     /// Joint coordinate columns with their unit (`beta_deg`, `x_m`).
     pub joint_columns: Vec<String>,
+    /// Each joint column's smallest and largest value over every accepted step and sample, in
+    /// the column's unit (denser than the rows, which a coarse output would alias).
+    pub joint_ranges: Vec<[f64; 2]>,
     /// Generalized speed columns (the model's names with their unit: `u4_rad_s`, `v1_m_s`).
     pub speed_columns: Vec<String>,
     /// The user load sources' output columns (e.g. `pointing_error_deg`), last in the table.
@@ -949,8 +952,16 @@ where
                 .collect()
         })
         .unwrap_or_default();
+    let joint_ranges = joints
+        .iter()
+        .map(|&(q, _, factor)| {
+            let (a, b) = (result.ranges.min[q] * factor, result.ranges.max[q] * factor);
+            [a.min(b), a.max(b)]
+        })
+        .collect();
     Trajectory {
         joint_columns,
+        joint_ranges,
         speed_columns,
         load_columns,
         rows,
@@ -1088,17 +1099,8 @@ fn summarize<const NQ: usize, const NU: usize>(
     let joint_extremes = trajectory
         .joint_columns
         .iter()
-        .enumerate()
-        .map(|(k, name)| {
-            let range = trajectory
-                .rows
-                .iter()
-                .map(|r| r.joints[k])
-                .fold([f64::INFINITY, f64::NEG_INFINITY], |[lo, hi], x| {
-                    [lo.min(x), hi.max(x)]
-                });
-            (name.clone(), range)
-        })
+        .cloned()
+        .zip(trajectory.joint_ranges.iter().copied())
         .collect();
     let stats = result.stats;
     Summary {

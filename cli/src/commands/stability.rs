@@ -61,8 +61,8 @@ pub enum StabilityCommand {
         /// A scenario file whose spacecraft to linearize instead of the rigid body.
         #[arg(long, conflicts_with = "inertia")]
         scenario: Option<PathBuf>,
-        /// With --scenario: first find the rest nearest its attitude and joints (Newton's
-        /// method), and linearize there.
+        /// With --scenario: first find a rest by Newton's method from its attitude and joints
+        /// (steps of at most 0.1 rad, so usually the rest near them), and linearize there.
         #[arg(long, requires = "scenario")]
         find_rest: bool,
         /// Print one JSON object (with A and B) instead of a table.
@@ -558,6 +558,12 @@ fn scenario_equilibrium(
     let s = load(path)?;
     let (model, eq) = registry
         .equilibrium(&s, point, find)
+        .map_err(|e| match e {
+            Error::Stability(StabilityError::NotEquilibrium { .. }) if !find => Error::Argument(
+                format!("{e}; --find-rest looks for a rest from this attitude and these joints"),
+            ),
+            e => e,
+        })
         .map_err(|e| e.in_file(path))?;
     let lin = eq.linearization;
     let spectrum = lin.attitude_spectrum()?;
@@ -572,7 +578,7 @@ fn scenario_equilibrium(
             "spinning": spinning,
             "rest": eq.found.as_ref().map(|f| json!({
                 "newton_steps": f.steps,
-                "residual_omega2": f.residual,
+                "scaled_residual": f.residual,
                 "orientation_euler_321_deg": f.orientation_321_deg,
                 "joints": f.joints.iter().map(|(n, v)| (n.clone(), json!(v))).collect::<serde_json::Map<_, _>>(),
             })),
@@ -596,7 +602,7 @@ fn scenario_equilibrium(
         let [a, b, c] = f.orientation_321_deg;
         let _ = write!(
             out,
-            "rest found in {} Newton steps (accelerations {:.1e} Omega^2): orientation euler_321_deg [{a:.9}, {b:.9}, {c:.9}]",
+            "rest found in {} Newton steps (scaled accelerations {:.1e}): orientation euler_321_deg [{a:.9}, {b:.9}, {c:.9}]",
             f.steps, f.residual
         );
         for (name, v) in &f.joints {

@@ -107,10 +107,27 @@ pub fn run(registry: &Registry, args: Args) -> Result<(), Error> {
     let sweep = Sweep::load(&file)?;
     // The model's joint columns, for their ranges (a checked sweep's run 0 is a scenario).
     let model = sweep.scenario(0)?.model.kind;
-    let joints = (registry
+    let registered = registry
         .get(&model)
-        .map_err(|e| Error::key("model.kind", e.to_string()))?
-        .joint_columns)();
+        .map_err(|e| Error::key("model.kind", e.to_string()))?;
+    let joints = (registered.joint_columns)();
+    // A varied parameter the model does not have would fail every run: named before any.
+    let keys = (registered.parameter_keys)();
+    for path in sweep.paths() {
+        if let Some(key) = path.strip_prefix("model.params.") {
+            if !keys.contains(&key) {
+                return Err(Error::key(
+                    path,
+                    format!(
+                        "model `{model}` has no parameter `{key}`{}; its parameters: {}",
+                        crate::error::did_you_mean(key, keys.iter().copied()),
+                        keys.join(", ")
+                    ),
+                )
+                .in_file(&file));
+            }
+        }
+    }
     let runs = match args.shard {
         Some(s) => shard(sweep.len(), s.index, s.count),
         None => (0..sweep.len()).collect(),

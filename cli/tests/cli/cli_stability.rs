@@ -125,7 +125,10 @@ fn a_scenarios_spacecraft_is_linearized_at_rest() {
         "{}",
         out.stdout
     );
-    assert_eq!(out.stdout.lines().filter(|l| l.contains("1/s")).count(), 7);
+    // One line per eigenvalue (each ends with its value in units of Omega; the file's path
+    // on the first line may hold any text).
+    let lines = out.stdout.lines().filter(|l| l.ends_with("Omega)")).count();
+    assert_eq!(lines, 7, "{}", out.stdout);
     rods["initial"]["joints"]["u4_rad_s"] = serde_json::json!(0.0);
     let still = write_scenario(&dir, "still", &rods);
     let out = at_rest(&still, &[]);
@@ -134,20 +137,25 @@ fn a_scenarios_spacecraft_is_linearized_at_rest() {
         "{}",
         out.stdout
     );
-    // Not equilibria: the perturbed body (named by the speed that changes most), the rotor 1 cm
-    // off its axis (its spin shakes the bus).
-    for (name, want) in [
-        (
-            "v1_rigid_az5000_perturbed",
-            "not an equilibrium: its largest rate of change is u",
-        ),
-        ("speed_rotor_offset_10rad_s", "not an equilibrium"),
-    ] {
+    // Not equilibria: the perturbed body, named by the rate farthest from rest, with the hint;
+    // the rotor 1 cm off its axis, whose motion depends on its angle, named.
+    let error = |name: &str| {
         let path = write_scenario(&dir, name, &scenario_json(name));
         let out = at_rest(&path, &[]);
         assert_eq!(out.code, Some(1), "{name}: {out:?}");
-        assert!(out.error_line().contains(want), "{name}: {}", out.stderr);
-    }
+        out.error_line().to_string()
+    };
+    let line = error("v1_rigid_az5000_perturbed");
+    assert!(
+        line.contains("not an equilibrium: its rate of change farthest from rest is u")
+            && line.contains("--find-rest"),
+        "{line}"
+    );
+    let line = error("speed_rotor_offset_10rad_s");
+    assert!(
+        line.contains("`beta`") && line.contains("depends on it"),
+        "{line}"
+    );
     let out = at_rest(&rigid, &["--inertia", "1,2,2"]);
     assert_eq!(out.code, Some(2), "one body or the other: {}", out.stderr);
 }
@@ -166,17 +174,14 @@ fn the_rest_is_found_from_the_scenarios_attitude() {
     assert_eq!(out.code, Some(0), "{}", out.stderr);
     let v: serde_json::Value = serde_json::from_str(&out.stdout).unwrap();
     let rest = &v["rest"];
-    assert!(rest["residual_omega2"].as_f64().unwrap() <= 1e-12, "{rest}");
-    assert_eq!(
-        rest["orientation_euler_321_deg"].as_array().unwrap().len(),
-        3
-    );
     for joint in ["a1_deg", "a2_deg", "a3_deg"] {
         assert!(rest["joints"][joint].is_number(), "{joint}: {rest}");
     }
-    // The rest's attitude is the state linearized.
-    let q: Vec<f64> = serde_json::from_value(v["state"]["q"].clone()).unwrap();
-    assert!((q[..4].iter().map(|x| x * x).sum::<f64>() - 1.0).abs() < 1e-12);
+    // From 39 deg off it walks to the rest nearby, a few hundredths of a degree from `a`.
+    let angles: Vec<f64> =
+        serde_json::from_value(rest["orientation_euler_321_deg"].clone()).unwrap();
+    assert!(angles.iter().all(|a| a.abs() < 0.1), "{angles:?}");
+    assert_eq!(v["stable"], true);
     // With its PD law holding the target the wheels spin up against the gravity gradient: no
     // rest, one error line.
     let held = write_scenario(&dir, "held", &scenario_json("wheels_slew_az5000"));
@@ -188,6 +193,40 @@ fn the_rest_is_found_from_the_scenarios_attitude() {
         out.code,
         Some(2),
         "--find-rest needs --scenario: {}",
+        out.stderr
+    );
+    // The gimballed payload, its payload on a spherical joint charted as the root is: at rest
+    // aligned it is unstable (+-3.86 +-0.76i Omega); given its turning payload, no rest; with
+    // a sail, not the natural point's rest.
+    let mut gimballed = scenario_json("gimballed_payload_az5000");
+    let turning = write_scenario(&dir, "turning", &gimballed);
+    let out = at_rest(&turning, &["--find-rest"]);
+    assert!(out.error_line().contains("speed `x1`"), "{}", out.stderr);
+    gimballed["initial"]["joints"]
+        .as_object_mut()
+        .unwrap()
+        .remove("P_rad_s");
+    let resting = write_scenario(&dir, "resting", &gimballed);
+    let out = args(&resting);
+    assert_eq!(out.code, Some(0), "{}", out.stderr);
+    let v: serde_json::Value = serde_json::from_str(&out.stdout).unwrap();
+    assert_eq!(v["stable"], false);
+    let omega = 1.0 / (384_400e3f64.powi(3) / 403_503.241_866e9).sqrt();
+    let largest = &v["attitude"]["eigenvalues_per_s"][0];
+    let (re, im) = (
+        largest[0].as_f64().unwrap() / omega,
+        largest[1].as_f64().unwrap() / omega,
+    );
+    assert!(
+        (re.abs() - 3.86009).abs() < 1e-4 && (im.abs() - 0.76415).abs() < 1e-4,
+        "{re} {im}"
+    );
+    gimballed["environment"]["sail"] = serde_json::json!({"ac": 0.01});
+    let sailing = write_scenario(&dir, "sailing", &gimballed);
+    let out = at_rest(&sailing, &[]);
+    assert!(
+        out.error_line().contains("environment.sail"),
+        "{}",
         out.stderr
     );
 }

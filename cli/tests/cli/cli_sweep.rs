@@ -265,17 +265,17 @@ fn a_run_stopped_by_a_guard_is_partial_and_a_sweep_of_failures_is_an_error() {
     assert!(rows[1].contains(",partial,"), "{}", rows[1]);
     assert!(rows[1].contains("step budget"), "{}", rows[1]);
     assert!(rows[2].contains(",ok,"), "{}", rows[2]);
-    // A misspelt parameter fails every run: each is a row, and the sweep exits non-zero.
+    // A mass of no body fails every run: each is a row, and the sweep exits non-zero.
     std::fs::write(
-        dir.join("typo.json"),
-        r#"{"base": "base.json", "grid": {"model.params.i4": [1, 2]}}"#,
+        dir.join("massless.json"),
+        r#"{"base": "base.json", "grid": {"model.params.m": [0, -1]}}"#,
     )
     .unwrap();
     let table = path(&dir, "t.csv");
-    let (code, _, err) = kane(&["sweep", &path(&dir, "typo.json"), "--out", &table]);
+    let (code, _, err) = kane(&["sweep", &path(&dir, "massless.json"), "--out", &table]);
     assert_eq!(code, 1, "{err}");
     assert!(err.contains("every one of the 2 runs failed"), "{err}");
-    assert!(err.contains("i4"), "{err}");
+    assert!(err.contains("mass"), "{err}");
     let text = std::fs::read_to_string(&table).unwrap();
     let failed = text.lines().skip(1).filter(|l| l.contains(",error,"));
     assert_eq!(failed.count(), 2, "{text}");
@@ -324,6 +324,11 @@ fn bad_sweep_files_name_the_key() {
             "key `grid.model.params.m`: invalid type",
         ),
         (r#"{"base": "nothere.json"}"#, "nothere.json"),
+        // A parameter the model does not have: before any run, with the nearest name.
+        (
+            r#"{"base": "base.json", "grid": {"model.params.i4": [1, 2]}}"#,
+            "model `rigid_body` has no parameter `i4`",
+        ),
         (
             r#"{"base": "base.json", "random": {"samples": 1, "seed": 1, "values": {"model.params.m": {"normal": [1, -1]}}}}"#,
             "standard deviation",

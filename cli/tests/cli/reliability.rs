@@ -530,6 +530,25 @@ fn messages_name_the_cause() {
     );
     let line = derivative(&zero).error_line().to_string();
     assert!(line.contains("inertia") && line.contains("i1"), "{line}");
+    // A negative moment is named as such, not as a broken triangle.
+    let negative = RIGID.replace(r#""i3": 12.417"#, r#""i3": -0.3"#);
+    let line = derivative(&negative).error_line().to_string();
+    assert!(
+        line.contains("negative") && !line.contains("triangle"),
+        "{line}"
+    );
+    // Actuator inputs for a model that has none.
+    let extra = RIGID.replace(r#""t": 0,"#, r#""t": 0, "actuators": [0.1],"#);
+    let line = derivative(&extra).error_line().to_string();
+    assert!(line.contains("has no actuator inputs"), "{line}");
+    // A request cut short inside a map: no key `?` the parser never read.
+    for cut in [
+        r#"{"model": "rigid_body", "#,
+        r#"{"model": "rigid_body", "params": {"m": 1,"#,
+    ] {
+        let line = derivative(cut).error_line().to_string();
+        assert!(line.contains("EOF") && !line.contains('?'), "{line}");
+    }
 }
 
 #[test]

@@ -68,7 +68,7 @@ fn a_reaction_wheel_slew_reaches_its_target_and_writes_the_wheel_momentum() {
         );
     }
     assert!(out.join("loads.png").exists());
-    // summary.json's joint ranges (the wheels' angles), each the range of its column.
+    // summary.json's joint ranges (the wheels' angles), each holding the range of its column.
     let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
     let ranges: serde_json::Map<String, serde_json::Value> =
         serde_json::from_str::<serde_json::Value>(&summary).unwrap()["joint_extremes"]
@@ -91,14 +91,18 @@ fn a_reaction_wheel_slew_reaches_its_target_and_writes_the_wheel_momentum() {
         let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
             (a.min(x), b.max(x))
         });
+        // The range holds the column's (it is taken over every step and sample) and, with
+        // 2 s samples of motions of minutes, lies within 1% of its span beyond it.
         let range = &ranges[name];
+        let (a, b) = (range[0].as_f64().unwrap(), range[1].as_f64().unwrap());
+        let (slack, round) = (0.01 * (hi - lo), 1e-11 * lo.abs().max(hi.abs()).max(1.0));
         assert!(
-            (range[0].as_f64().unwrap() - lo).abs() <= 1e-11 * lo.abs().max(1.0),
-            "{name}"
+            a <= lo + round && a >= lo - slack - round,
+            "{name}: {a} against {lo}"
         );
         assert!(
-            (range[1].as_f64().unwrap() - hi).abs() <= 1e-11 * hi.abs().max(1.0),
-            "{name}"
+            b >= hi - round && b <= hi + slack + round,
+            "{name}: {b} against {hi}"
         );
     }
 }

@@ -56,6 +56,84 @@ fn without_damping_the_scenario_conserves_the_jacobi_integral() {
 }
 
 #[test]
+fn its_rest_is_found_and_judged_however_stiff_the_hinges() {
+    use kane_runtime::cr3bp::LibrationPoint;
+    // The template's sprung hinges at their deployed angles, started 10 deg off in yaw. The
+    // rest found there is unstable (a real root of 2.6 Omega); stiffer hinges add fast modes
+    // (0.5 to 50 N m/rad: up to 1e5 Omega) beside it, which must neither hide it nor stop
+    // Newton's method (before the rows were equilibrated, k = 0.5 stalled at 3e-8; before the
+    // bound was in units of Omega, k = 20 hid a root of 0.33 Omega).
+    for k in [0.5, 5.0, 20.0, 50.0] {
+        let mut s = scenario();
+        s.model.params.insert("k_hinge".into(), k);
+        s.initial
+            .joints
+            .insert("w_p_rad_s".into(), JointValue::Number(0.0));
+        let (_, eq) = registry()
+            .equilibrium(&s, LibrationPoint::L1, true)
+            .unwrap_or_else(|e| panic!("k = {k}: {e}"));
+        let found = eq.found.unwrap();
+        let spectrum = eq.linearization.attitude_spectrum().unwrap();
+        let w = kane_runtime::constants::omega_rad_s();
+        println!(
+            "k_hinge {k}: rest in {} steps, largest real part {:.3} Omega",
+            found.steps,
+            spectrum.max_real / w
+        );
+        assert!(!spectrum.stable, "k = {k}: {:?}", spectrum.eigenvalues);
+        assert!(spectrum.max_real / w > 1.0, "k = {k}");
+    }
+    // The scenario's own panel rate: a sprung hinge cannot turn steadily.
+    let err = match registry().equilibrium(&scenario(), LibrationPoint::L1, true) {
+        Ok(_) => panic!("a turning sprung hinge is no rest"),
+        Err(e) => e.to_string(),
+    };
+    assert!(
+        err.contains("`theta_p`") && err.contains("sprung joint"),
+        "{err}"
+    );
+}
+
+#[test]
+fn joint_ranges_hold_every_step_not_only_the_samples() {
+    // The undamped panels swing 5 deg with a 57 s period; three samples over 2000 s catch
+    // little of it, the ranges (over every accepted step and sample) all of it.
+    let fly = |interval_s: f64| {
+        let mut s = scenario();
+        s.model.params.insert("c_hinge".into(), 0.0);
+        s.duration.revolutions = Some(0.002);
+        s.output.interval_revolutions = None;
+        s.output.interval_s = Some(interval_s);
+        registry().run(&s, &mut |_, _| {}).unwrap()
+    };
+    let (coarse, fine) = (fly(1000.0), fly(1.0));
+    let span = |r: [f64; 2]| r[1] - r[0];
+    let column = |report: &kane_cli::simulation::Report| {
+        let theta = report.trajectory.series(|r| r.joints[0]);
+        [
+            theta.iter().copied().fold(f64::INFINITY, f64::min),
+            theta.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        ]
+    };
+    let (ranged, fine_column) = (coarse.summary.joint_extremes[0].1, column(&fine));
+    println!(
+        "theta_p: coarse samples span {:.3} deg, its range {:.3} deg, 1 s samples {:.3} deg",
+        span(column(&coarse)),
+        span(ranged),
+        span(fine_column)
+    );
+    assert_eq!(coarse.summary.joint_extremes[0].0, "theta_p_deg");
+    assert!(span(ranged) > 9.0, "{ranged:?}");
+    // As wide as the 1 s samples show, to the swing between step ends and samples (the steps
+    // are the same in both runs: the output is read off the dense output).
+    assert!(
+        ranged[0] <= fine_column[0] + 0.02 && ranged[1] >= fine_column[1] - 0.02,
+        "{ranged:?} against {fine_column:?}"
+    );
+    assert!(span(column(&coarse)) < 0.8 * span(ranged));
+}
+
+#[test]
 fn the_damped_hinges_settle_and_the_boom_stays_deployed() {
     let mut s = scenario();
     s.duration.revolutions = Some(0.05);

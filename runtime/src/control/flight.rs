@@ -13,7 +13,7 @@ use super::shooting::{
     BoxHalfWidths, ControlError, Design, Guess, Infeasibility, Problem, SolverOptions,
 };
 use crate::constants::{t_star_s, velocity_unit_m_s, L_STAR_KM};
-use crate::coupled::{run, CoupledSystem, RunOptions, RunResult, Sample, StopReason};
+use crate::coupled::{run, CoupledSystem, Ranges, RunOptions, RunResult, Sample, StopReason};
 use crate::cr3bp::{ReferenceTrajectory, State};
 use crate::integrate::Stats;
 use crate::model::KaneModel;
@@ -132,9 +132,10 @@ pub struct ControlledRun<const NQ: usize, const NU: usize> {
     pub coupled: Option<CoupledOutcome>,
 }
 
-/// Samples, statistics and the stop of a flight flown in pieces.
+/// Samples, coordinate ranges, statistics and the stop of a flight flown in pieces.
 struct Pieces<const NQ: usize, const NU: usize> {
     samples: Vec<Sample<NQ, NU>>,
+    ranges: Ranges<NQ>,
     stats: Stats,
     last: Option<Sample<NQ, NU>>,
     stop: StopReason,
@@ -144,6 +145,7 @@ impl<const NQ: usize, const NU: usize> Pieces<NQ, NU> {
     fn new() -> Self {
         Self {
             samples: Vec::new(),
+            ranges: Ranges::default(),
             stats: Stats::default(),
             last: None,
             stop: StopReason::Finished,
@@ -155,9 +157,11 @@ impl<const NQ: usize, const NU: usize> Pieces<NQ, NU> {
     }
 
     fn into_run(self, fallback: Sample<NQ, NU>) -> RunResult<NQ, NU> {
+        let last = self.last.unwrap_or(fallback);
         RunResult {
+            ranges: self.ranges.with_samples(&self.samples, &last),
             samples: self.samples,
-            last: self.last.unwrap_or(fallback),
+            last,
             stop: self.stop,
             stats: self.stats,
             rectifications: Vec::new(),
@@ -207,6 +211,7 @@ where
         let run = ControlledRun {
             run: RunResult {
                 samples: Vec::new(),
+                ranges: Ranges::default().with_samples(&[], &here),
                 last: here,
                 stop: StopReason::Finished,
                 stats: Stats::default(),
@@ -285,12 +290,14 @@ where
             };
             RunResult {
                 samples: Vec::new(),
+                ranges: Ranges::default().with_samples(&[], &s),
                 last: s,
                 stop: StopReason::Finished,
                 stats: Stats::default(),
                 rectifications: Vec::new(),
             }
         };
+        pieces.ranges.merge(&result.ranges);
         pieces.samples.extend(result.samples);
         pieces.stats.accepted += result.stats.accepted;
         pieces.stats.rejected += result.stats.rejected;

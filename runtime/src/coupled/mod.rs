@@ -19,6 +19,6 @@ pub mod system;
 pub mod tolerances;
 
 pub use initial::{InitialConditions, Translation};
-pub use simulate::{run, Primary, RunOptions, RunResult, Sample, StopReason};
+pub use simulate::{run, Primary, Ranges, RunOptions, RunResult, Sample, StopReason};
 pub use system::{check_frame, CoupledError, CoupledSystem, ReferenceSource};
 pub use tolerances::CoupledTolerances;

@@ -156,6 +156,9 @@ impl StopReason {
 pub struct RunResult<const NQ: usize, const NU: usize> {
     /// The state at each output time reached, in order.
     pub samples: Vec<Sample<NQ, NU>>,
+    /// The range of every coordinate over every accepted step's end and every sample: denser
+    /// than the samples, so a joint's extremes are not those of a coarse output.
+    pub ranges: Ranges<NQ>,
     /// The state where the run ended.
     pub last: Sample<NQ, NU>,
     /// Why the run ended.
@@ -164,6 +167,50 @@ pub struct RunResult<const NQ: usize, const NU: usize> {
     pub stats: Stats,
     /// Times (s) at which the reference was re-based on G*.
     pub rectifications: Vec<f64>,
+}
+
+/// The smallest and largest value of each coordinate seen.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ranges<const NQ: usize> {
+    /// Smallest values (SI); +infinity before any is seen.
+    pub min: SVector<f64, NQ>,
+    /// Largest values (SI); -infinity before any is seen.
+    pub max: SVector<f64, NQ>,
+}
+
+impl<const NQ: usize> Default for Ranges<NQ> {
+    fn default() -> Self {
+        Ranges {
+            min: SVector::repeat(f64::INFINITY),
+            max: SVector::repeat(f64::NEG_INFINITY),
+        }
+    }
+}
+
+impl<const NQ: usize> Ranges<NQ> {
+    /// Widens the ranges to hold `q`.
+    pub fn include(&mut self, q: &SVector<f64, NQ>) {
+        self.min = self.min.inf(q);
+        self.max = self.max.sup(q);
+    }
+
+    /// Widens the ranges to hold `other`'s.
+    pub fn merge(&mut self, other: &Ranges<NQ>) {
+        self.min = self.min.inf(&other.min);
+        self.max = self.max.sup(&other.max);
+    }
+
+    /// These ranges widened to hold every sample's and `last`'s coordinates.
+    pub fn with_samples<const NU: usize>(
+        mut self,
+        samples: &[Sample<NQ, NU>],
+        last: &Sample<NQ, NU>,
+    ) -> Ranges<NQ> {
+        for s in samples.iter().chain([last]) {
+            self.include(&s.q);
+        }
+        self
+    }
 }
 
 fn delta<const NQ: usize>(root: &crate::model::FloatingRoot, q: &SVector<f64, NQ>) -> Vector3<f64> {
@@ -254,7 +301,8 @@ pub fn run<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize
 where
     M: KaneModel<NQ, NU, NB, NA>,
 {
-    system.reference_slots::<NX>()?;
+    let r0 = system.reference_slots::<NX>()?;
+    let mut ranges = Ranges::default();
     if opts.rectify_above_m.is_some() && matches!(system.reference, ReferenceSource::Stored(_)) {
         return Err(CoupledError::RectifyStored);
     }
@@ -305,6 +353,7 @@ where
         ($t:expr, $y:expr, $stop:expr) => {{
             let last = sample($t, &$y)?;
             return Ok(RunResult {
+                ranges: ranges.with_samples(&samples, &last),
                 samples,
                 last,
                 stop: $stop,
@@ -412,6 +461,7 @@ where
             };
             t = stepper.t();
             y = *stepper.y();
+            ranges.include(&y.fixed_rows::<NQ>(r0).into_owned());
             // The crawl guard: a run whose steps have become too short to finish within its
             // budget stops now rather than after the budget.
             if stats.accepted >= window.0 + CRAWL_WINDOW {
@@ -487,6 +537,7 @@ where
                     let last = sample(e.t, &e.y)?;
                     let delta_m = delta(&system.root, &last.q).norm();
                     return Ok(RunResult {
+                        ranges: ranges.with_samples(&samples, &last),
                         samples,
                         last,
                         stop: StopReason::DeltaExceeded { t: e.t, delta_m },
@@ -518,6 +569,7 @@ where
     }
     let last = sample(t, &y)?;
     Ok(RunResult {
+        ranges: ranges.with_samples(&samples, &last),
         samples,
         last,
         stop: StopReason::Finished,

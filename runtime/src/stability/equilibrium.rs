@@ -14,19 +14,27 @@ use nalgebra::{Complex, DMatrix, SVector};
 use super::chart::{check_unit, Chart, ChartSlot};
 use super::error::StabilityError;
 use super::stm::eigenvalues_by_modulus;
-use crate::constants::{omega_rad_s, t_star_s, L_STAR_M};
+use crate::constants::{t_star_s, L_STAR_M};
 use crate::coupled::CoupledSystem;
 use crate::cr3bp::{Cr3bp, Forcing, LibrationPoint, State};
-use crate::model::{FloatingRoot, JointType, KaneModel};
+use crate::model::{FloatingRoot, Jacobian, JointType, KaneModel};
 
 /// Largest accepted |x'| of an equilibrium, with q' in units of Omega and u' in units of
-/// Omega^2 (per rad, per m): the residual of an exact equilibrium is rounding, ~1e-16 there.
+/// Omega^2 (per rad, per m), times each row's scale (1, or the sum of its scaled Jacobian
+/// entries when larger: a stiff spring's): the state is then within about 1e-9 rad or m of
+/// the equilibrium, whose own residual is rounding, ~1e-16 of the row's terms.
 pub const EQUILIBRIUM_TOLERANCE: f64 = 1e-9;
 
-/// Largest real part of a "stable" eigenvalue, relative to the largest modulus: the
-/// linearized motion about these equilibria is conservative, so stability means every
-/// eigenvalue on the imaginary axis; computed ones sit within ~1e-15 of it, or ~1e-8 near a
-/// double root, where they split like the square root of the rounding.
+/// Largest dependence of the motion on a spinning joint's angle, relative to the largest entry
+/// of the scaled linearization: a rotor whose transverse inertias differ by a part in a
+/// million still counts as balanced.
+pub const IGNORABLE_COUPLING: f64 = 1e-6;
+
+/// Largest real part of a "stable" eigenvalue, in units of Omega, beside the rounding bound
+/// of [`Spectrum::of_scaled`]: about a conservative equilibrium stability means every
+/// eigenvalue on the imaginary axis, and computed ones sit within ~1e-15 Omega of it, or
+/// ~1e-8 near a double root, where they split like the square root of the rounding; damping
+/// (a damper, a controller) moves them to the left.
 pub const STABLE_REAL_PART: f64 = 1e-6;
 
 /// The linearized equations about one equilibrium.
@@ -43,7 +51,8 @@ pub struct Linearization {
     /// B = d(q', u')/dl, (NQ + NU) x 6 NB: body i's force in columns 6i..6i+3, its torque in
     /// 6i+3..6i+6 (per N, per N m; body axes). The q' rows are zero.
     pub b: DMatrix<f64>,
-    /// A in the chart z = (theta (3, rad), the other q, u): (NQ + NU - 1) square.
+    /// A in the chart z (a small rotation, 3 slots, for each set of Euler parameters, the other
+    /// slots of (q, u) as they are, the spinning joints' angles left out), square.
     pub reduced: DMatrix<f64>,
     /// The unit of each slot of z (1 for rotations and joint coordinates, L* for delta, 1/t*
     /// and L*/t* for the speeds), for well-scaled eigenvalues.
@@ -66,7 +75,7 @@ pub struct Spectrum {
     pub eigenvalues: Vec<Complex<f64>>,
     /// Largest real part (1/s).
     pub max_real: f64,
-    /// Every real part within [`STABLE_REAL_PART`] of the largest modulus.
+    /// Every real part at most [`STABLE_REAL_PART`] Omega plus the rounding bound.
     pub stable: bool,
 }
 
@@ -88,9 +97,10 @@ impl Spectrum {
         let scaled = DMatrix::from_fn(m.nrows(), m.ncols(), |i, j| {
             m[(i, j)] * units[j] / units[i] * ts
         });
-        // Entries below the rounding of the largest are noise of cancelled terms (1e-40 of it
-        // about a spherical joint); left in, balancing scales their rows and columns by as much
-        // and the Schur iteration fails.
+        // A double root splits by about the square root of the rounding of the largest entry
+        // (fast joint modes make that large): the bound stays in units of Omega, not of the
+        // fastest mode, so a slow unstable root beside a stiff hinge is not taken for rounding.
+        let bound = STABLE_REAL_PART + (f64::EPSILON * scaled.amax()).sqrt();
         let eigenvalues: Vec<Complex<f64>> = eigenvalues_by_modulus(scaled)?
             .into_iter()
             .map(|e| e / ts)
@@ -99,9 +109,8 @@ impl Spectrum {
             .iter()
             .map(|e| e.re)
             .fold(f64::NEG_INFINITY, f64::max);
-        let scale = eigenvalues.first().map_or(0.0, |e| e.norm());
         Ok(Spectrum {
-            stable: max_real <= STABLE_REAL_PART * scale,
+            stable: max_real * ts <= bound,
             max_real,
             eigenvalues,
         })
@@ -164,10 +173,11 @@ pub fn rest_at(model: &Cr3bp, point: LibrationPoint) -> Result<State, StabilityE
 
 /// Linearizes `system` about (q, u) with O at rest at `point` (t = 0). The reference must be
 /// natural (no sail acceleration), and (q, u) must be an equilibrium of the attitude and joints
-/// there ([`EQUILIBRIUM_TOLERANCE`]), the root's translation held: a body off the root's
-/// center of mass pulls the root away from the point (about Omega^2 times the offset, the
-/// collinear points being unstable for translation), which the attitude analysis leaves out
-/// as it leaves the translation out (see [`Linearization::attitude`]).
+/// there ([`EQUILIBRIUM_TOLERANCE`]), the root's translation held: its rows are left out of the
+/// residual as the attitude analysis leaves the translation out (see
+/// [`Linearization::attitude`]); with the center of mass at the point the bodies spread about
+/// it still feel a net pull beyond the tidal terms (1.5e-17 m/s^2 for the 10 m rods, the
+/// octupole term), which is the orbit's concern, not the attitude's.
 ///
 /// A revolute or prismatic joint whose speed is not zero spins steadily: its coordinate is left
 /// out of the residual and of the chart, and the motion must not depend on it (its column of
@@ -194,44 +204,11 @@ where
     for e in &eps {
         check_unit(e)?;
     }
+    let spinning = spinning_joints(system.model(), u)?;
     let reference = rest_at(&dynamics.model, point)?;
     let (qd, ud, jac, _) = system.derivatives_with_jacobian(0.0, &reference, q, u);
-    let spinning = spinning_joints::<M, NQ, NU, NB, NA>(u);
-    let w = omega_rad_s();
-    let (slot, residual) = qd
-        .iter()
-        .zip(M::Q_NAMES)
-        .enumerate()
-        .filter(|(i, _)| !spinning.contains(i) && !is_translation(root, NQ, *i))
-        .map(|(_, (x, name))| (name, x.abs() / w))
-        .chain(
-            ud.iter()
-                .zip(M::U_NAMES)
-                .enumerate()
-                .filter(|(j, _)| !is_translation(root, NQ, NQ + j))
-                .map(|(_, (x, name))| (name, x.abs() / (w * w))),
-        )
-        // The first NaN, else the largest.
-        .fold(("", 0.0_f64), |best, c| {
-            if best.1.is_nan() || c.1 <= best.1 {
-                best
-            } else {
-                c
-            }
-        });
-    if residual.is_nan() || residual > EQUILIBRIUM_TOLERANCE {
-        return Err(StabilityError::NotEquilibrium {
-            slot,
-            residual,
-            tolerance: EQUILIBRIUM_TOLERANCE,
-        });
-    }
     let n = NQ + NU;
-    let mut a = DMatrix::zeros(n, n);
-    a.view_mut((0, 0), (NQ, NQ)).copy_from(&jac.qdot_q);
-    a.view_mut((0, NQ), (NQ, NU)).copy_from(&jac.qdot_u);
-    a.view_mut((NQ, 0), (NU, NQ)).copy_from(&jac.udot_q);
-    a.view_mut((NQ, NQ), (NU, NU)).copy_from(&jac.udot_u);
+    let a = full_jacobian(&jac);
     let mut b = DMatrix::zeros(n, 6 * NB);
     for i in 0..NB {
         b.view_mut((NQ, 6 * i), (NU, 3))
@@ -246,20 +223,74 @@ where
         .iter()
         .map(|&z| chart_unit(root, NQ, z))
         .collect();
+    // The spinning joints first: a joint the motion depends on would fail the residual too,
+    // under a less telling name.
+    let scaled = |r: usize, c: usize| (reduced[(r, c)] * units[c] / units[r]).abs() * t_star_s();
+    let block = (0..reduced.nrows())
+        .flat_map(|r| (0..reduced.ncols()).map(move |c| (r, c)))
+        .map(|(r, c)| scaled(r, c))
+        .fold(0.0, nan_max)
+        .max(1.0);
+    let here = scaled_rates(root, &qd, &ud);
     for &c in &spinning {
         let z = chart
             .position(c)
             .expect("a joint coordinate is a slot of z");
-        let coupling = (0..reduced.nrows())
-            .map(|r| (reduced[(r, z)] * units[z] / units[r]).abs() * t_star_s())
-            .fold(0.0, f64::max);
-        if coupling.is_nan() || coupling > EQUILIBRIUM_TOLERANCE {
+        // Its column of the scaled A, and the change of the rates an eighth and a quarter of a
+        // turn on (a dependence on 2 beta has no slope at beta = 0), against the block's
+        // largest entry.
+        let slope = (0..reduced.nrows())
+            .map(|r| scaled(r, z))
+            .fold(0.0, nan_max);
+        let moved = [std::f64::consts::FRAC_PI_4, std::f64::consts::FRAC_PI_2]
+            .iter()
+            .map(|shift| {
+                let mut p = *q;
+                p[c] += shift;
+                let (qd, ud, _, _) = system.derivatives_with_jacobian(0.0, &reference, &p, u);
+                let there = scaled_rates(root, &qd, &ud);
+                (0..n)
+                    .filter(|&r| r != c && !is_translation(root, NQ, r))
+                    .map(|r| (there[r] - here[r]).abs())
+                    .fold(0.0, nan_max)
+            })
+            .fold(0.0, nan_max);
+        let coupling = nan_max(slope, moved) / block;
+        if coupling.is_nan() || coupling > IGNORABLE_COUPLING {
             return Err(StabilityError::NotIgnorable {
                 coordinate: M::Q_NAMES[c],
                 coupling,
-                tolerance: EQUILIBRIUM_TOLERANCE,
+                tolerance: IGNORABLE_COUPLING,
             });
         }
+    }
+    // Every rate of change but the translation's and the spinning angles', each against its
+    // row's own scale (a stiff spring's row rounds at k/I times its coordinate).
+    let scale = row_scales::<M, NQ, NU, NB, NA>(root, &a, q);
+    let (slot, residual, tolerance) = (0..n)
+        .filter(|&r| !is_translation(root, NQ, r) && !spinning.contains(&r))
+        .map(|r| {
+            let name = if r < NQ {
+                M::Q_NAMES[r]
+            } else {
+                M::U_NAMES[r - NQ]
+            };
+            (name, here[r].abs(), EQUILIBRIUM_TOLERANCE * scale[r])
+        })
+        // The first NaN, else the worst against its tolerance.
+        .fold(("", 0.0_f64, 1.0_f64), |worst, c| {
+            if worst.1.is_nan() || c.1 / c.2 <= worst.1 / worst.2 {
+                worst
+            } else {
+                c
+            }
+        });
+    if residual.is_nan() || residual > tolerance {
+        return Err(StabilityError::NotEquilibrium {
+            slot,
+            residual,
+            tolerance,
+        });
     }
     // z without the spinning joints' angles; its attitude slots are all but the translation's.
     let keep: Vec<usize> = (0..chart.slots.len())
@@ -286,8 +317,79 @@ where
     })
 }
 
+/// The larger of two numbers, NaN if either is.
+fn nan_max(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() {
+        f64::NAN
+    } else {
+        a.max(b)
+    }
+}
+
+/// A = d(q', u')/d(q, u), (NQ + NU) square (SI).
+pub(super) fn full_jacobian<const NQ: usize, const NU: usize, const NB: usize, const NA: usize>(
+    jac: &Jacobian<NQ, NU, NB, NA>,
+) -> DMatrix<f64> {
+    let n = NQ + NU;
+    let mut a = DMatrix::zeros(n, n);
+    a.view_mut((0, 0), (NQ, NQ)).copy_from(&jac.qdot_q);
+    a.view_mut((0, NQ), (NQ, NU)).copy_from(&jac.qdot_u);
+    a.view_mut((NQ, 0), (NU, NQ)).copy_from(&jac.udot_q);
+    a.view_mut((NQ, NQ), (NU, NU)).copy_from(&jac.udot_u);
+    a
+}
+
+/// The unit of slot `i` of x = (q, u) (see [`chart_unit`]).
+fn x_unit(root: &FloatingRoot, nq: usize, i: usize) -> f64 {
+    chart_unit(root, nq, ChartSlot::Slot(i))
+}
+
+/// The rates of change x' = (q', u') in units of their slots per t*: q' over Omega (rad or
+/// m), u' over Omega^2.
+pub(super) fn scaled_rates<const NQ: usize, const NU: usize>(
+    root: &FloatingRoot,
+    qd: &SVector<f64, NQ>,
+    ud: &SVector<f64, NU>,
+) -> Vec<f64> {
+    qd.iter()
+        .chain(ud.iter())
+        .enumerate()
+        .map(|(r, x)| x * t_star_s() / x_unit(root, NQ, r))
+        .collect()
+}
+
+/// Each row's scale for its rounding: a single-axis joint's acceleration row scales with its
+/// own stiffness, the entry of t* diag(1/units) A diag(units) for its coordinate times the
+/// coordinate (at least 1): a stiff spring's terms k (q - rest) / I are large beside their
+/// difference, and a residual within `EQUILIBRIUM_TOLERANCE` of that scale is the joint within
+/// about 1e-9 rad (or m) of its rest. Every other row's scale is 1.
+pub(super) fn row_scales<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize>(
+    root: &FloatingRoot,
+    a: &DMatrix<f64>,
+    q: &SVector<f64, NQ>,
+) -> Vec<f64>
+where
+    M: KaneModel<NQ, NU, NB, NA>,
+{
+    let mut scale = vec![1.0; NQ + NU];
+    for j in M::JOINTS {
+        if let (JointType::Revolute { .. } | JointType::Prismatic { .. }, Some(c), Some(s)) =
+            (j.kind, j.coordinate, j.speed)
+        {
+            let r = NQ + s;
+            let stiffness =
+                (a[(r, c)] * x_unit(root, NQ, c) / x_unit(root, NQ, r)).abs() * t_star_s();
+            scale[r] = (stiffness * q[c].abs().max(1.0)).max(1.0);
+        }
+    }
+    scale
+}
+
 /// The coordinates (indices into q) of the revolute and prismatic joints whose speed in `u`
-/// is not zero.
+/// is not zero; any other speed not zero (the root's angular ones, a spherical joint's; the
+/// root's linear speeds are inertial and free) is [`StabilityError::NotAtRest`], and a sprung
+/// joint's is [`StabilityError::SprungSpin`]: only an unsprung single-axis joint can turn
+/// steadily at a rest.
 pub(super) fn spinning_joints<
     M,
     const NQ: usize,
@@ -295,24 +397,46 @@ pub(super) fn spinning_joints<
     const NB: usize,
     const NA: usize,
 >(
+    model: &M,
     u: &SVector<f64, NU>,
-) -> Vec<usize>
+) -> Result<Vec<usize>, StabilityError>
 where
     M: KaneModel<NQ, NU, NB, NA>,
 {
-    M::JOINTS
-        .iter()
-        .filter(|j| {
+    let single_axis = |s: usize| {
+        M::JOINTS.iter().find(|j| {
             matches!(
                 j.kind,
                 JointType::Revolute { .. } | JointType::Prismatic { .. }
-            )
+            ) && j.speed == Some(s)
         })
-        .filter_map(|j| match (j.coordinate, j.speed) {
-            (Some(c), Some(s)) if u[s] != 0.0 => Some(c),
-            _ => None,
-        })
-        .collect()
+    };
+    // The root's linear speeds are inertial (d^n/dt r^{B*/O}): at rest in `a` they are
+    // Omega x r^{B*/O}, not zero, unless B* is at O.
+    let linear = M::FLOATING_ROOT.map_or([usize::MAX; 3], |r| r.linear);
+    let mut spinning = Vec::new();
+    for (s, &x) in u
+        .iter()
+        .enumerate()
+        .filter(|(s, x)| **x != 0.0 && !linear.contains(s))
+    {
+        match single_axis(s).and_then(|j| j.coordinate) {
+            Some(c) if model.joint_springs()[c] != 0.0 => {
+                return Err(StabilityError::SprungSpin {
+                    coordinate: M::Q_NAMES[c],
+                    stiffness: model.joint_springs()[c],
+                })
+            }
+            Some(c) => spinning.push(c),
+            None => {
+                return Err(StabilityError::NotAtRest {
+                    speed: M::U_NAMES[s],
+                    value: x,
+                })
+            }
+        }
+    }
+    Ok(spinning)
 }
 
 impl Linearization {

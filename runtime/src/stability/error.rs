@@ -30,7 +30,7 @@ pub enum StabilityError {
     #[error("{0} is not a collinear libration point: equilibria with the body at rest in the rotating frame are computed at L1, L2 and L3")]
     NotCollinear(LibrationPoint),
     /// The state is not an equilibrium: its derivative is not zero.
-    #[error("the state is not an equilibrium: its largest rate of change is {slot}' = {residual:e} (q' in units of Omega, u' of Omega^2), more than {tolerance:e}")]
+    #[error("the state is not an equilibrium: its rate of change farthest from rest is {slot}' = {residual:e} (q' in units of Omega, u' of Omega^2), more than {tolerance:e}")]
     NotEquilibrium {
         /// The coordinate or speed that changes most.
         slot: &'static str,
@@ -38,6 +38,22 @@ pub enum StabilityError {
         residual: f64,
         /// The accepted bound.
         tolerance: f64,
+    },
+    /// A speed other than a single-axis joint's is not zero: no rest.
+    #[error("speed `{speed}` is {value:e}, not 0: at a rest only a revolute or prismatic joint may turn (steadily, when the motion does not depend on its angle)")]
+    NotAtRest {
+        /// The speed's name.
+        speed: &'static str,
+        /// Its value (SI).
+        value: f64,
+    },
+    /// A joint given a speed at the rest has a spring: it cannot turn steadily.
+    #[error("joint coordinate `{coordinate}` has a speed at the rest, but a spring ({stiffness:e} per rad or m) pulls it back: a sprung joint cannot turn steadily; give its speed 0")]
+    SprungSpin {
+        /// The coordinate's name.
+        coordinate: &'static str,
+        /// The spring's stiffness (N m/rad or N/m).
+        stiffness: f64,
     },
     /// A joint spins at the equilibrium (its speed is not zero), but the motion depends on its
     /// coordinate, so no steady spin about it is an equilibrium.
@@ -70,11 +86,11 @@ pub enum StabilityError {
         residual: f64,
     },
     /// Newton's method found no rest (attitude and joints) near the start.
-    #[error("no rest found near the given attitude and joints: after {iterations} Newton steps the largest angular or joint acceleration is {residual:e} Omega^2 (per rad or m); a controller that holds an attitude against the gravity gradient with reaction wheels or motors spins them up, which is no rest")]
+    #[error("no rest found from the given attitude and joints: after {iterations} Newton steps the largest angular or joint acceleration is still {residual:e} (in units of Omega^2 per rad or m, over its row's scale). Either no rest is near (a controller holding an attitude against the gravity gradient with wheels or motors, for one, spins them up) or the start is too far from one")]
     NoRest {
         /// Newton steps taken.
         iterations: usize,
-        /// The largest |u'| / Omega^2 of the attitude and joints reached.
+        /// The largest |u'| / Omega^2 of the attitude and joints reached, over its row's scale.
         residual: f64,
     },
     /// A Newton step's linear system was singular (a Floquet multiplier at 1).

@@ -194,7 +194,8 @@ const SCHUR_ITERATIONS_PER_ROW: usize = 200;
 /// subdiagonal entry only when it is small relative to its two diagonal neighbours, which never
 /// happens where they are exactly zero (as in x' = A x with A = [[0, 1], [-k, 0]] blocks, whose
 /// Schur iteration then runs forever); the shift makes every diagonal of order |m| and costs an
-/// absolute error of order eps |m|, the eigenvalues' own conditioning. The iteration is bounded.
+/// absolute error of order eps |m|, the eigenvalues' own conditioning. The iteration is bounded;
+/// if every shift cycles on the balanced matrix, the matrix as given is tried the same way.
 pub fn eigenvalues_by_modulus(m: DMatrix<f64>) -> Result<Vec<Complex<f64>>, StabilityError> {
     let n = m.nrows();
     if n == 0 || m.iter().any(|v| !v.is_finite()) {
@@ -205,7 +206,8 @@ pub fn eigenvalues_by_modulus(m: DMatrix<f64>) -> Result<Vec<Complex<f64>>, Stab
     // nalgebra's Francis iteration has no exceptional shifts, so an unlucky matrix can cycle;
     // another diagonal shift changes the iteration and is tried before giving up, and then the
     // matrix as it came (balancing made the iteration cycle on the linearization about a rest
-    // of the gimballed payload, which it solves as given).
+    // of the gimballed payload, which it solves as given). Unbalanced, eigenvalues small
+    // beside the largest entry are less accurate: the balanced matrix is always tried first.
     let mut e = [balanced, m]
         .iter()
         .flat_map(|m| SHIFTS.iter().map(move |&c| (m, c * m.amax())))
