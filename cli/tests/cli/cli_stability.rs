@@ -221,6 +221,24 @@ fn the_rest_is_found_from_the_scenarios_attitude() {
         (re.abs() - 3.86009).abs() < 1e-4 && (im.abs() - 0.76415).abs() < 1e-4,
         "{re} {im}"
     );
+    // The rods 5 deg off, spinning: back to the aligned rest in a few steps (a rotor row of
+    // rounding, equilibrated, once sent the step 85 deg away).
+    let nutated = write_scenario(
+        &dir,
+        "nutated",
+        &scenario_json("v2_rods_az5000_nutation5_spin10"),
+    );
+    let out = args(&nutated);
+    assert_eq!(out.code, Some(0), "{}", out.stderr);
+    let v: serde_json::Value = serde_json::from_str(&out.stdout).unwrap();
+    assert!(
+        v["rest"]["newton_steps"].as_u64().unwrap() <= 5,
+        "{}",
+        v["rest"]
+    );
+    let angles: Vec<f64> =
+        serde_json::from_value(v["rest"]["orientation_euler_321_deg"].clone()).unwrap();
+    assert!(angles.iter().all(|a| a.abs() < 1e-6), "{angles:?}");
     gimballed["environment"]["sail"] = serde_json::json!({"ac": 0.01});
     let sailing = write_scenario(&dir, "sailing", &gimballed);
     let out = at_rest(&sailing, &[]);

@@ -81,7 +81,9 @@ fn its_rest_is_found_and_judged_however_stiff_the_hinges() {
             spectrum.max_real / w
         );
         assert!(!spectrum.stable, "k = {k}: {:?}", spectrum.eigenvalues);
-        assert!(spectrum.max_real / w > 1.0, "k = {k}");
+        assert!(found.steps <= 10, "k = {k}: {} steps", found.steps);
+        let root = spectrum.max_real / w;
+        assert!((root - 2.596).abs() < 0.01, "k = {k}: {root} Omega");
     }
     // The scenario's own panel rate: a sprung hinge cannot turn steadily.
     let err = match registry().equilibrium(&scenario(), LibrationPoint::L1, true) {

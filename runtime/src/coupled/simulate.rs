@@ -461,7 +461,6 @@ where
             };
             t = stepper.t();
             y = *stepper.y();
-            ranges.include(&y.fixed_rows::<NQ>(r0).into_owned());
             // The crawl guard: a run whose steps have become too short to finish within its
             // budget stops now rather than after the budget.
             if stats.accepted >= window.0 + CRAWL_WINDOW {
@@ -517,6 +516,7 @@ where
                 }
                 if let Some(e) = rebase {
                     let (reference, q, u) = system.split(e.t, &e.y)?;
+                    ranges.include(&q);
                     let (r2, q2, u2) = system.rectify(&reference, &q, &u);
                     t = e.t;
                     y = system.join(&r2, &q2, &u2)?;
@@ -558,6 +558,9 @@ where
                     );
                 }
             }
+            // The step's end, once no event cut it short (an event's own state is the run's
+            // last sample, which the ranges take in at the end).
+            ranges.include(&y.fixed_rows::<NQ>(r0).into_owned());
             progress(t);
             if interrupted() {
                 end!(t, y, StopReason::Interrupted { t });

@@ -20,14 +20,15 @@ use crate::cr3bp::{Cr3bp, Forcing, LibrationPoint, State};
 use crate::model::{FloatingRoot, Jacobian, JointType, KaneModel};
 
 /// Largest accepted |x'| of an equilibrium, with q' in units of Omega and u' in units of
-/// Omega^2 (per rad, per m), times each row's scale (1, or the sum of its scaled Jacobian
-/// entries when larger: a stiff spring's): the state is then within about 1e-9 rad or m of
-/// the equilibrium, whose own residual is rounding, ~1e-16 of the row's terms.
+/// Omega^2 (per rad, per m), times each row's scale (1, or the size of its terms when larger:
+/// a stiff spring's, a fast wheel's, see `row_scales`): the state is then within about 1e-9
+/// rad or m of the equilibrium, whose own residual is rounding, ~1e-16 of the row's terms.
 pub const EQUILIBRIUM_TOLERANCE: f64 = 1e-9;
 
-/// Largest dependence of the motion on a spinning joint's angle, relative to the largest entry
-/// of the scaled linearization: a rotor whose transverse inertias differ by a part in a
-/// million still counts as balanced.
+/// Largest dependence of the motion on a spinning joint's angle: of each entry of the scaled
+/// linearization relative to its row's largest, of each rate relative to the larger of its
+/// row's scale (see `row_scales`) and the spin's, (beta' t*)^2. A rotor whose transverse
+/// inertias differ by a part in 1e12 still counts as balanced, by a percent not.
 pub const IGNORABLE_COUPLING: f64 = 1e-6;
 
 /// Largest real part of a "stable" eigenvalue, in units of Omega, beside the rounding bound
@@ -225,37 +226,54 @@ where
         .collect();
     // The spinning joints first: a joint the motion depends on would fail the residual too,
     // under a less telling name.
-    let scaled = |r: usize, c: usize| (reduced[(r, c)] * units[c] / units[r]).abs() * t_star_s();
-    let block = (0..reduced.nrows())
-        .flat_map(|r| (0..reduced.ncols()).map(move |c| (r, c)))
-        .map(|(r, c)| scaled(r, c))
-        .fold(0.0, nan_max)
-        .max(1.0);
+    let x: Vec<f64> = q.iter().chain(u.iter()).copied().collect();
+    let scale = row_scales(root, NQ, &a, &x);
     let here = scaled_rates(root, &qd, &ud);
+    let rows: Vec<usize> = (0..n)
+        .filter(|&r| !is_translation(root, NQ, r) && !spinning.contains(&r))
+        .collect();
     for &c in &spinning {
-        let z = chart
-            .position(c)
-            .expect("a joint coordinate is a slot of z");
-        // Its column of the scaled A, and the change of the rates an eighth and a quarter of a
-        // turn on (a dependence on 2 beta has no slope at beta = 0), against the block's
-        // largest entry.
-        let slope = (0..reduced.nrows())
-            .map(|r| scaled(r, z))
+        // The rates and the linearization an eighth and a quarter of a turn on must be those
+        // here (a dependence on 2 beta has no slope at beta = 0; a rotor spinning about its axis
+        // feels no torque from its imbalance, but its linearization does): each entry of the
+        // scaled A against its row's largest (so a stiff hinge elsewhere does not widen the
+        // bound), each rate against the larger of its row's scale and the spin's,
+        // (beta' t*)^2, the size of a rotor's terms J beta'^2 whose rounding it is.
+        let speed = M::JOINTS
+            .iter()
+            .find(|j| j.coordinate == Some(c))
+            .and_then(|j| j.speed)
+            .expect("a spinning joint has a speed");
+        let spin = (u[speed] * t_star_s()).powi(2);
+        let hat = |m: &DMatrix<f64>, r: usize, k: usize| {
+            m[(r, k)] * x_unit(root, NQ, k) / x_unit(root, NQ, r) * t_star_s()
+        };
+        let widest = |r: usize| (0..n).map(|k| hat(&a, r, k).abs()).fold(1.0, nan_max);
+        let slope = rows
+            .iter()
+            .map(|&r| hat(&a, r, c).abs() / widest(r))
             .fold(0.0, nan_max);
         let moved = [std::f64::consts::FRAC_PI_4, std::f64::consts::FRAC_PI_2]
             .iter()
             .map(|shift| {
                 let mut p = *q;
                 p[c] += shift;
-                let (qd, ud, _, _) = system.derivatives_with_jacobian(0.0, &reference, &p, u);
-                let there = scaled_rates(root, &qd, &ud);
-                (0..n)
-                    .filter(|&r| r != c && !is_translation(root, NQ, r))
-                    .map(|r| (there[r] - here[r]).abs())
+                let (qd, ud, jac, _) = system.derivatives_with_jacobian(0.0, &reference, &p, u);
+                let (there, a_there) = (scaled_rates(root, &qd, &ud), full_jacobian(&jac));
+                rows.iter()
+                    .map(|&r| {
+                        let rate = (there[r] - here[r]).abs() / scale[r].max(spin);
+                        let entries = (0..n)
+                            .filter(|&k| k != c)
+                            .map(|k| (hat(&a_there, r, k) - hat(&a, r, k)).abs())
+                            .fold(0.0, nan_max)
+                            / widest(r);
+                        nan_max(rate, entries)
+                    })
                     .fold(0.0, nan_max)
             })
             .fold(0.0, nan_max);
-        let coupling = nan_max(slope, moved) / block;
+        let coupling = nan_max(slope, moved);
         if coupling.is_nan() || coupling > IGNORABLE_COUPLING {
             return Err(StabilityError::NotIgnorable {
                 coordinate: M::Q_NAMES[c],
@@ -266,10 +284,9 @@ where
     }
     // Every rate of change but the translation's and the spinning angles', each against its
     // row's own scale (a stiff spring's row rounds at k/I times its coordinate).
-    let scale = row_scales::<M, NQ, NU, NB, NA>(root, &a, q);
-    let (slot, residual, tolerance) = (0..n)
-        .filter(|&r| !is_translation(root, NQ, r) && !spinning.contains(&r))
-        .map(|r| {
+    let (slot, residual, tolerance) = rows
+        .iter()
+        .map(|&r| {
             let name = if r < NQ {
                 M::Q_NAMES[r]
             } else {
@@ -358,31 +375,21 @@ pub(super) fn scaled_rates<const NQ: usize, const NU: usize>(
         .collect()
 }
 
-/// Each row's scale for its rounding: a single-axis joint's acceleration row scales with its
-/// own stiffness, the entry of t* diag(1/units) A diag(units) for its coordinate times the
-/// coordinate (at least 1): a stiff spring's terms k (q - rest) / I are large beside their
-/// difference, and a residual within `EQUILIBRIUM_TOLERANCE` of that scale is the joint within
-/// about 1e-9 rad (or m) of its rest. Every other row's scale is 1.
-pub(super) fn row_scales<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize>(
-    root: &FloatingRoot,
-    a: &DMatrix<f64>,
-    q: &SVector<f64, NQ>,
-) -> Vec<f64>
-where
-    M: KaneModel<NQ, NU, NB, NA>,
-{
-    let mut scale = vec![1.0; NQ + NU];
-    for j in M::JOINTS {
-        if let (JointType::Revolute { .. } | JointType::Prismatic { .. }, Some(c), Some(s)) =
-            (j.kind, j.coordinate, j.speed)
-        {
-            let r = NQ + s;
-            let stiffness =
-                (a[(r, c)] * x_unit(root, NQ, c) / x_unit(root, NQ, r)).abs() * t_star_s();
-            scale[r] = (stiffness * q[c].abs().max(1.0)).max(1.0);
-        }
-    }
-    scale
+/// Each row's scale for its rounding: the size of its terms, sum over c of |A^_rc x^_c| with
+/// A^ = t* diag(1/units) A diag(units) and x^ = x / units the state in its units (at least 1).
+/// A stiff spring's terms k (q - rest) / I, and its reaction on the bus, are large beside
+/// their difference, as is a fast wheel's gyroscopic term; a residual within
+/// `EQUILIBRIUM_TOLERANCE` of the row's scale is then rounding, or a coordinate within about
+/// 1e-9 rad (or m) of its rest. A controller's gain at its target (a zero error) adds nothing.
+pub(super) fn row_scales(root: &FloatingRoot, nq: usize, a: &DMatrix<f64>, x: &[f64]) -> Vec<f64> {
+    (0..a.nrows())
+        .map(|r| {
+            let terms: f64 = (0..a.ncols())
+                .map(|c| (a[(r, c)] / x_unit(root, nq, r) * x[c]).abs())
+                .sum();
+            (terms * t_star_s()).max(1.0)
+        })
+        .collect()
 }
 
 /// The coordinates (indices into q) of the revolute and prismatic joints whose speed in `u`

@@ -86,22 +86,38 @@ where
         check_unit(&o.map(|i| q[i]))?;
     }
     let (mut steps, mut residual, mut previous) = (0, f64::NAN, f64::INFINITY);
+    // The best point so far: where the iteration stalls at rounding, it is the rest.
+    let mut best: Option<Rest<NQ>> = None;
     while steps <= MAX_REST_STEPS {
         let (_, ud, jac, _) = system.derivatives_with_jacobian(0.0, &reference, &q, u);
         // Each acceleration over its row's scale (see `row_scales`): a stiff joint's row and
         // the attitude's weigh alike in the test and in the least-squares step.
-        let scale = row_scales::<M, NQ, NU, NB, NA>(root, &full_jacobian(&jac), &q);
+        let x: Vec<f64> = q.iter().chain(u.iter()).copied().collect();
+        let scale = row_scales(root, NQ, &full_jacobian(&jac), &x);
         let weight: Vec<f64> = rows.iter().map(|&j| 1.0 / (w2 * scale[NQ + j])).collect();
         let r = DVector::from_iterator(
             rows.len(),
             rows.iter().zip(&weight).map(|(&j, w)| ud[j] * w),
         );
-        residual = r.amax();
-        let stalled = residual <= EQUILIBRIUM_TOLERANCE && residual > 0.5 * previous;
-        if residual <= REST_TOLERANCE || stalled {
+        // nalgebra's amax passes over NaN: a NaN is no rest.
+        residual = if r.iter().all(|x| x.is_finite()) {
+            r.amax()
+        } else {
+            f64::NAN
+        };
+        if !residual.is_finite() {
+            break;
+        }
+        if best.as_ref().is_none_or(|b| residual < b.residual) {
+            best = Some(Rest { q, steps, residual });
+        }
+        if residual <= REST_TOLERANCE {
             return Ok(Rest { q, steps, residual });
         }
-        if !residual.is_finite() || steps == MAX_REST_STEPS {
+        if residual <= EQUILIBRIUM_TOLERANCE && residual > 0.5 * previous {
+            return Ok(best.expect("a point was seen"));
+        }
+        if steps == MAX_REST_STEPS {
             break;
         }
         previous = residual;
@@ -118,11 +134,17 @@ where
         // truncation of small singular values drops only directions the rest does not fix.
         let mut step = dudq * &t;
         let mut rhs = -r;
+        // A row whose entries are all rounding (1e-35 beside order one: a rotor's, once the rods
+        // tilt) is no equation: equilibrated it would demand a step of millions of radians.
+        let noise = 1e-12 * step.amax();
         for i in 0..step.nrows() {
             let big = step.row(i).amax();
-            if big > 0.0 {
+            if big > noise {
                 step.row_mut(i).scale_mut(1.0 / big);
                 rhs[i] /= big;
+            } else {
+                step.row_mut(i).fill(0.0);
+                rhs[i] = 0.0;
             }
         }
         let svd = step.svd(true, true);

@@ -352,15 +352,19 @@ fn a_spinning_rotor_is_a_gyrostat_and_stabilises_the_rods() {
     assert!(!still.attitude_spectrum().unwrap().stable);
 }
 
-/// An unbalanced rotor cannot spin steadily: with r2's inertia 1% above r1's the motion
-/// depends on beta (through 2 beta, which has no slope at beta = 0: the rates an eighth of a
-/// turn on see it), and that is the error naming beta; a part in 1e9, rounding of a user's
-/// figures, still counts as balanced.
+/// An unbalanced rotor cannot spin steadily: spinning about its axis it feels no torque from its
+/// imbalance, but the linearized motion about that spin depends on beta (the transverse rates
+/// meet different inertias), so with r2's inertia 1% above r1's the error names beta. A part in
+/// 1e12, about what a user's figures round to, still counts as balanced (the rotor's row changes
+/// by 2e-7 of its largest entry; by 2e-4 at a part in 1e9, the rods' transverse inertia being
+/// 1 700 times their axial one).
 #[test]
 fn an_unbalanced_rotor_does_not_spin_steadily() {
     let e = rotor_linearized(10.0, 1.01).unwrap_err().to_string();
     assert!(e.contains("`beta`") && e.contains("depends on it"), "{e}");
-    assert!(rotor_linearized(10.0, 1.0 + 1e-9).is_ok());
+    if let Err(e) = rotor_linearized(10.0, 1.0 + 1e-12) {
+        panic!("{e}");
+    }
 }
 
 /// The inertia of all the bodies about their common center of mass, a components (kg m^2).
@@ -433,6 +437,46 @@ fn the_wheel_spacecraft_rests_with_its_whole_principal_axes_along_a() {
     );
     assert!(off < 1e-9 * largest, "{off:e}");
     // It is an equilibrium of `linearize` there.
+    linearize(&system, LibrationPoint::L1, &rest.q, &SVector::zeros()).unwrap();
+}
+
+/// A bus with a panel on a hinge whose spring's rest angle is 0.5 rad, stiff (50 N m/rad).
+#[kane_runtime::kane_model(
+    reference = rotating(axis = 3, rate = omega),
+    root = floating(Bus, orientation = euler_parameters, angular = [w1, w2, w3], linear = [v1, v2, v3]),
+    body(Bus, mass = 400.0, inertia = diag(90.0, 110.0, 130.0)),
+    body(Panel, mass = 15.0, inertia = diag(5.0, 5.2, 0.3)),
+    joint(revolute(Bus -> Panel, axis = 1, angle = hinge, speed = w_h, spring = 50.0, rest = 0.5,
+        at = [0.0, 0.7, 0.0], to_child = [0.0, 1.0, 0.0])),
+)]
+struct SprungPanel {
+    omega: f64,
+}
+
+/// A stiff spring held away from zero rounds at k/I times its angle, 1e-6 Omega^2 here, far
+/// above an absolute 1e-9: Newton's method reaches the rest all the same (each row over the
+/// size of its terms), and `linearize` takes it.
+#[test]
+fn a_stiff_spring_held_off_zero_rests_and_linearizes() {
+    let system = CoupledSystem::new(
+        SprungPanel {
+            omega: omega_rad_s(),
+        },
+        Environment::default(),
+        ReferenceSource::Integrated(Dynamics::natural(Cr3bp::default())),
+    )
+    .unwrap();
+    let mut q = SVector::<f64, 8>::zeros();
+    q[3] = 1.0;
+    let rest = find_rest(&system, LibrationPoint::L1, &q, &SVector::zeros()).unwrap();
+    println!(
+        "sprung panel: rest in {} steps, hinge {:.9} rad",
+        rest.steps, rest.q[4]
+    );
+    assert!(
+        (rest.q[4] - 0.5).abs() < 1e-3,
+        "the hinge rests near its spring's rest angle"
+    );
     linearize(&system, LibrationPoint::L1, &rest.q, &SVector::zeros()).unwrap();
 }
 
