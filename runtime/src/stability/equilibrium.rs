@@ -180,10 +180,11 @@ pub fn rest_at(model: &Cr3bp, point: LibrationPoint) -> Result<State, StabilityE
 /// it still feel a net pull beyond the tidal terms (1.5e-17 m/s^2 for the 10 m rods, the
 /// octupole term), which is the orbit's concern, not the attitude's.
 ///
-/// A revolute or prismatic joint whose speed is not zero spins steadily: its coordinate is left
-/// out of the residual and of the chart, and the motion must not depend on it (its column of
-/// the scaled A within [`EQUILIBRIUM_TOLERANCE`], as for a balanced rotor), else
-/// [`StabilityError::NotIgnorable`].
+/// An unsprung revolute or prismatic joint whose speed is not zero spins steadily: its
+/// coordinate is left out of the residual and of the chart, and the motion must not depend on
+/// it (its column of the scaled A, and the scaled A and the rates an eighth and a quarter of a
+/// turn on, within [`IGNORABLE_COUPLING`], as for a balanced rotor), else
+/// [`StabilityError::NotIgnorable`]; other moving speeds are errors (see `spinning_joints`).
 pub fn linearize<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize>(
     system: &CoupledSystem<M, NQ, NU, NB, NA>,
     point: LibrationPoint,
