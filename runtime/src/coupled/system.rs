@@ -19,7 +19,7 @@ const FRAME_RATE_TOLERANCE: f64 = 1e-12;
 
 /// The frame check of the coupled simulation (and of every load in [`crate::loads`], which are
 /// written in the rotating Earth-Moon frame): `model`'s frame, its rate parameters set, must
-/// turn at Omega about its 3-axis, within [`FRAME_RATE_TOLERANCE`].
+/// turn at Omega about its 3-axis, within 1e-12 of Omega.
 pub fn check_frame<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize>(
     model: &M,
 ) -> Result<(), CoupledError>

@@ -50,7 +50,7 @@ pub struct Rest<const NQ: usize> {
 /// fast wheel's gyroscopic one, sets a floor above the former); the root's translation stays
 /// where `q` has it. Directions the accelerations do not depend on (a balanced wheel's angle, a
 /// turn about an axis of symmetry) are left as they are (least-squares steps of least norm,
-/// rows equilibrated), and each step is at most [`MAX_STEP`] per rotation or coordinate, so
+/// rows equilibrated), and each step is at most 0.1 rad (or m) per rotation or coordinate, so
 /// the rest found is usually, not always, the one nearest the start.
 pub fn find_rest<M, const NQ: usize, const NU: usize, const NB: usize, const NA: usize>(
     system: &CoupledSystem<M, NQ, NU, NB, NA>,
