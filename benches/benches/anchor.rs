@@ -126,6 +126,7 @@ fn benches(c: &mut Criterion) {
     if is_x86_feature_detected!("avx2") {
         hand_vectorised(c, &rigid);
         hand_vectorised_by_value(c, &rigid);
+        hand_vectorised_into(c, &rigid);
     }
 }
 
@@ -133,19 +134,18 @@ fn benches(c: &mut Criterion) {
 /// (README, Performance), checked against the generated code first.
 #[cfg(target_arch = "x86_64")]
 fn hand_vectorised(c: &mut Criterion, rigid: &[Case<RigidBody, 7, 6, 1>]) {
-    use hand_simd::{Prepared, STRIDE};
+    use hand_simd::STRIDE;
     let mut records = vec![0.0; 64 * STRIDE + 8];
-    let mut prepared = Vec::new();
-    for (k, case) in rigid.iter().enumerate() {
-        let r = &mut records[k * STRIDE..(k + 1) * STRIDE];
+    for (r, case) in records.chunks_exact_mut(STRIDE).zip(rigid) {
         r[..7].copy_from_slice(case.q.as_slice());
         r[7..13].copy_from_slice(case.u.as_slice());
         let m = &case.model;
         r[13..18].copy_from_slice(&[m.m, m.i1, m.i2, m.i3, m.omega]);
         r[18..21].copy_from_slice(case.loads.force[0].as_slice());
         r[21..24].copy_from_slice(case.loads.torque[0].as_slice());
-        prepared.push(Prepared::new(m.m, m.i1, m.i2, m.i3, m.omega));
-        let (qd, ud) = m.derivatives_prepared(&case.constants, &case.q, &case.u, |_| case.loads);
+    }
+    let prepared = prepare_hand(rigid);
+    check_hand(rigid, "padded", |k| {
         let mut out = [0.0; 16];
         // SAFETY: AVX2 was detected; the record is followed by 8 padding values, out has 16.
         unsafe {
@@ -155,14 +155,8 @@ fn hand_vectorised(c: &mut Criterion, rigid: &[Case<RigidBody, 7, 6, 1>]) {
                 out.as_mut_ptr(),
             )
         };
-        let scale = qd.amax().max(ud.amax());
-        for (i, want) in qd.iter().chain(ud.iter()).enumerate() {
-            assert!(
-                (out[i] - want).abs() <= 1e-12 * scale,
-                "record {k}, output {i}"
-            );
-        }
-    }
+        SVector::from_column_slice(&out[..13])
+    });
     let mut i = 0usize;
     let mut out = [0.0f64; 16];
     c.bench_function("anchor_states/rigid_body_rhs_hand_avx2", |b| {
@@ -186,23 +180,17 @@ fn hand_vectorised(c: &mut Criterion, rigid: &[Case<RigidBody, 7, 6, 1>]) {
 /// checked against the generated code first: what that interface costs vector code.
 #[cfg(target_arch = "x86_64")]
 fn hand_vectorised_by_value(c: &mut Criterion, rigid: &[Case<RigidBody, 7, 6, 1>]) {
-    use hand_simd::Prepared;
-    let prepared: Vec<Prepared> = rigid
-        .iter()
-        .map(|k| Prepared::new(k.model.m, k.model.i1, k.model.i2, k.model.i3, k.model.omega))
-        .collect();
-    for (k, (case, p)) in rigid.iter().zip(&prepared).enumerate() {
-        let (qd, ud) = case
-            .model
-            .derivatives_prepared(&case.constants, &case.q, &case.u, |_| case.loads);
-        // SAFETY: AVX2 was detected.
-        let (x, y) = unsafe { hand_simd::rhs_by_value(&case.q, &case.u, &case.loads, p) };
-        let scale = qd.amax().max(ud.amax());
-        assert!(
-            (qd - x).amax() <= 1e-12 * scale && (ud - y).amax() <= 1e-12 * scale,
-            "record {k}"
-        );
-    }
+    let prepared = prepare_hand(rigid);
+    check_hand(rigid, "by value", |k| {
+        let case = &rigid[k];
+        // SAFETY: AVX2 was detected (the caller's condition).
+        let (qd, ud) =
+            unsafe { hand_simd::rhs_by_value(&case.q, &case.u, &case.loads, &prepared[k]) };
+        let mut out = SVector::<f64, 13>::zeros();
+        out.fixed_rows_mut::<7>(0).copy_from(&qd);
+        out.fixed_rows_mut::<6>(7).copy_from(&ud);
+        out
+    });
     let mut i = 0usize;
     c.bench_function("anchor_states/rigid_body_rhs_hand_avx2_by_value", |b| {
         b.iter(|| {
@@ -220,6 +208,67 @@ fn hand_vectorised_by_value(c: &mut Criterion, rigid: &[Case<RigidBody, 7, 6, 1>
             });
         })
     });
+}
+
+/// The same from the `SVector`s into one 13-value derivative, every load and store four values
+/// wide and in bounds: what the layout costs once the results need not be split.
+#[cfg(target_arch = "x86_64")]
+fn hand_vectorised_into(c: &mut Criterion, rigid: &[Case<RigidBody, 7, 6, 1>]) {
+    let prepared = prepare_hand(rigid);
+    let into =
+        |case: &Case<RigidBody, 7, 6, 1>, p: &hand_simd::Prepared, out: &mut SVector<f64, 13>| {
+            // SAFETY: AVX2 was detected (the caller's condition).
+            unsafe { hand_simd::rhs_into(&case.q, &case.u, &case.loads, p, out) }
+        };
+    check_hand(rigid, "into", |k| {
+        let mut out = SVector::<f64, 13>::zeros();
+        into(&rigid[k], &prepared[k], &mut out);
+        out
+    });
+    let mut i = 0usize;
+    let mut out = SVector::<f64, 13>::zeros();
+    c.bench_function("anchor_states/rigid_body_rhs_hand_avx2_into", |b| {
+        b.iter(|| {
+            let k = i & 63;
+            i = i.wrapping_add(1);
+            into(black_box(&rigid[k]), black_box(&prepared[k]), &mut out);
+            black_box(&out);
+        })
+    });
+}
+
+/// Each record's parameter-only values for the hand-written code.
+#[cfg(target_arch = "x86_64")]
+fn prepare_hand(rigid: &[Case<RigidBody, 7, 6, 1>]) -> Vec<hand_simd::Prepared> {
+    rigid
+        .iter()
+        .map(|k| {
+            hand_simd::Prepared::new(k.model.m, k.model.i1, k.model.i2, k.model.i3, k.model.omega)
+        })
+        .collect()
+}
+
+/// Asserts that `rhs(k)` (q' and u' of record `k` in one array) agrees with the generated code
+/// on every record.
+#[cfg(target_arch = "x86_64")]
+fn check_hand(
+    rigid: &[Case<RigidBody, 7, 6, 1>],
+    name: &str,
+    rhs: impl Fn(usize) -> SVector<f64, 13>,
+) {
+    for (k, case) in rigid.iter().enumerate() {
+        let (qd, ud) = case
+            .model
+            .derivatives_prepared(&case.constants, &case.q, &case.u, |_| case.loads);
+        let out = rhs(k);
+        let scale = qd.amax().max(ud.amax());
+        for (i, want) in qd.iter().chain(ud.iter()).enumerate() {
+            assert!(
+                (out[i] - want).abs() <= 1e-12 * scale,
+                "{name}: record {k}, output {i}"
+            );
+        }
+    }
 }
 
 criterion_group!(anchor, benches);

@@ -109,6 +109,48 @@ pub unsafe fn rhs_by_value(
     (qd, ud)
 }
 
+/// The same from kane's `SVector`s into one 13-value state derivative (q' then u', as an
+/// integrator's state holds them), every load and store four values wide and in bounds: g, v
+/// and M read with the value before them and moved down a lane, v' stored with u'_3 ahead of
+/// it. What remains of the interface's cost once the results need not be split into two
+/// vectors of 7 and 6 (README, Performance).
+///
+/// # Safety
+/// AVX2 must be available.
+#[target_feature(enable = "avx2")]
+#[inline]
+pub unsafe fn rhs_into(
+    q: &SVector<f64, 7>,
+    u: &SVector<f64, 6>,
+    loads: &Loads<1>,
+    p: &Prepared,
+    out: &mut SVector<f64, 13>,
+) {
+    let up = |x: __m256d| _mm256_permute4x64_pd::<{ lanes(1, 2, 3, 3) }>(x);
+    let f = loads.force[0].as_ptr();
+    let [ed, gd, ur, vd] = in_lanes(
+        [
+            _mm256_loadu_pd(q.as_ptr()),
+            up(_mm256_loadu_pd(q.as_ptr().add(3))),
+            _mm256_loadu_pd(u.as_ptr()),
+            up(_mm256_loadu_pd(u.as_ptr().add(2))),
+            _mm256_loadu_pd(f),
+            up(_mm256_loadu_pd(f.add(2))),
+        ],
+        p,
+    );
+    let o = out.as_mut_ptr();
+    // v' lanes moved up one, ur's third value in lane 0: one store of out[9..13].
+    let tail = _mm256_blend_pd::<1>(
+        _mm256_permute4x64_pd::<{ lanes(0, 0, 1, 2) }>(vd),
+        _mm256_permute4x64_pd::<{ lanes(2, 2, 2, 2) }>(ur),
+    );
+    _mm256_storeu_pd(o, ed);
+    _mm256_storeu_pd(o.add(4), gd);
+    _mm256_storeu_pd(o.add(7), ur);
+    _mm256_storeu_pd(o.add(9), tail);
+}
+
 /// e', g', the rotational and the translational u' from e, g, omega^{ab}, v, F and M, each a
 /// 3-vector in lanes 0..2 (e in all four).
 #[target_feature(enable = "avx2")]
