@@ -27,17 +27,17 @@ for r in $(seq "$rounds"); do
         c=$(anchor_ns "$m" 1000000)
         times=$($pin "$here/$bench" --bench "${m}_rhs" --warm-up-time 1 --measurement-time 3 \
             2>/dev/null | sed -n 's/.*time: *\[[0-9.]* [a-z]* \([0-9.]*\) ns.*/\1/p' | tr '\n' ' ')
-        read -r plain prepared hand by_value into _ <<<"$times"
-        echo "round $r $m: C anchor $c ns, derivatives $plain ns, prepared $prepared ns${hand:+, hand-vectorised $hand ns}${by_value:+, by value $by_value ns}${into:+, into $into ns}" >&2
-        awk -v m="$m" -v c="$c" -v a="$plain" -v b="$prepared" -v h="${hand:-}" -v v="${by_value:-}" -v n="${into:-}" 'BEGIN {
-            printf "%s plain %.3f\n%s prepared %.3f\n", m, a / c, m, b / c
+        read -r plain prepared prepared_into hand by_value into _ <<<"$times"
+        echo "round $r $m: C anchor $c ns, derivatives $plain ns, prepared $prepared ns, prepared into $prepared_into ns${hand:+, hand-vectorised $hand ns}${by_value:+, by value $by_value ns}${into:+, into $into ns}" >&2
+        awk -v m="$m" -v c="$c" -v a="$plain" -v b="$prepared" -v p="$prepared_into" -v h="${hand:-}" -v v="${by_value:-}" -v n="${into:-}" 'BEGIN {
+            printf "%s plain %.3f\n%s prepared %.3f\n%s prepared-into %.3f\n", m, a / c, m, b / c, m, p / c
             if (h != "") printf "%s hand-vectorised %.3f\n", m, h / c
             if (v != "") printf "%s hand-vectorised-by-value %.3f\n", m, v / c
             if (n != "") printf "%s hand-vectorised-into %.3f\n", m, n / c }' >>"$ratios"
     done
 done
 for m in rigid_body two_body; do
-    for kind in plain prepared hand-vectorised hand-vectorised-by-value hand-vectorised-into; do
+    for kind in plain prepared prepared-into hand-vectorised hand-vectorised-by-value hand-vectorised-into; do
         grep -q "^$m $kind " "$ratios" || continue
         printf '%s %s / C anchor: ' "$m" "$kind"
         awk -v m="$m" -v k="$kind" '$1 == m && $2 == k { print $3 }' "$ratios" | quartiles

@@ -107,6 +107,23 @@ fn ring<M, const NQ: usize, const NU: usize, const NB: usize>(
             ));
         })
     });
+    // And written into one array, as the coupled system writes its state derivative (and the
+    // anchor its output array).
+    let mut out = [0.0f64; 64];
+    c.bench_function(&format!("{name}_prepared_into"), |b| {
+        b.iter(|| {
+            let k = &cases[i & 63];
+            i = i.wrapping_add(1);
+            k.model.derivatives_into(
+                black_box(&k.constants),
+                black_box(&k.q),
+                black_box(&k.u),
+                |_| k.loads,
+                &mut out,
+            );
+            black_box(&out);
+        })
+    });
 }
 
 fn benches(c: &mut Criterion) {

@@ -2,8 +2,9 @@
 //!
 //! Every live interior node of the graph becomes one `let tN: f64 = ...;` in id order (children
 //! first), so common subexpressions are computed once. Products divide by multiplying with a
-//! reciprocal computed once per denominator. The code works on static nalgebra types, allocates
-//! nothing and calls nothing but `sin`, `cos` and `sqrt`.
+//! reciprocal computed once per denominator. The code works on static nalgebra types and the
+//! runtime's four-lane `F64x4` (the vectors [`crate::lanes`] plans), allocates nothing and calls
+//! nothing but `sin`, `cos` and `sqrt`.
 
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
@@ -12,6 +13,7 @@ use crate::expr::{term_groups, Graph, Id, Node, OpCounts, Rational, Symbol, Symb
 use crate::frames::{Mat3, Vec3};
 use crate::jacobian::{derive_jacobian, JacobianEquations};
 use crate::kane::Equations;
+use crate::lanes::{self, Lane, Op as LaneOp, Operand, Output, Plan, Seed};
 use crate::model::{JointAxis, JointKind, Model, Reference, ValueRef};
 use crate::prepare::{Constant, Prepared, Reach};
 
@@ -254,11 +256,16 @@ impl<'a> Code<'a> {
 /// declared in groups by one `let` each (`let (a, b, ..): (f64, f64, ..);`) and then assigned
 /// in order: the nesting depth is the number of groups, the code the same.
 fn declare(lets: &[(proc_macro2::Ident, TokenStream)]) -> TokenStream {
+    declare_as(lets, &quote!(f64))
+}
+
+/// [`declare`] for values of type `ty`.
+fn declare_as(lets: &[(proc_macro2::Ident, TokenStream)], ty: &TokenStream) -> TokenStream {
     const GROUP: usize = 256;
     let mut out = TokenStream::new();
     for group in lets.chunks(GROUP) {
         let names: Vec<&proc_macro2::Ident> = group.iter().map(|(n, _)| n).collect();
-        let types = names.iter().map(|_| quote!(f64));
+        let types = names.iter().map(|_| ty);
         out.extend(quote!(let (#(#names,)*): (#(#types,)*);));
         for (name, value) in group {
             out.extend(quote!(#name = #value;));
@@ -662,17 +669,64 @@ impl Emit<'_> {
     }
 
     /// `derivatives_prepared`: everything before the loads (parameter-only values read from
-    /// the constants), then the loads, then the rest.
+    /// the constants), then the loads, then the rest; the outputs the lanes plan computes
+    /// ([`crate::lanes`]) in four-lane vectors, each vector after the scalars it reads.
     fn derivatives_fn(&self) -> TokenStream {
         let (rt, nq, nu, nb) = (runtime(), self.nq, self.nu, self.nb);
         let k = self.prepared.items.len();
-        let (mut code, before) = self.staged(&value_roots(self.eq));
+        let g = &self.eq.graph;
+        let plan = lanes::plan(g, self.prepared, [nq, nu], &seeds(self.model, self.eq));
+        let vectorised: Vec<Output> = plan.outputs().collect();
+        let mut roots: Vec<Id> = Vec::new();
+        for (i, &x) in self.eq.qdot.iter().enumerate() {
+            if !vectorised.contains(&Output::Q(i)) {
+                roots.push(x);
+            }
+        }
+        for (i, &x) in self.eq.udot.iter().enumerate() {
+            if !vectorised.contains(&Output::U(i)) {
+                roots.push(x);
+            }
+        }
+        roots.extend(kinematics_roots(self.eq));
+        let scalars = plan.scalars();
+        roots.extend(scalars.iter().map(|x| match *x {
+            Operand::Node(id) | Operand::Recip(id) => id,
+        }));
+        let mut code = Code::prepared(g, self.model, self.prepared, &roots);
+        for x in &scalars {
+            if let Operand::Recip(id) = *x {
+                code.recip[id.index()] = true;
+            }
+        }
+        let before = code.statements(&|id| !self.depends[id.index()], &|s| {
+            bind_state(self.model, s)
+        });
+        let op_depends = self.op_dependence(&plan);
+        let vectors_before = vector_lets(&code, &plan, &|k| !op_depends[k]);
         let kin = self.kinematics_array(&code);
         let after = code.statements(&|id| self.depends[id.index()], &|s| self.bind_loads(s));
+        let vectors_after = vector_lets(&code, &plan, &|k| op_depends[k]);
         let loads_ty = self.loads_type();
-        let qd = svector(&code, &self.eq.qdot);
-        let ud = svector(&code, &self.eq.udot);
+        let outputs = |into: bool| self.output_tokens(&code, &plan, into);
+        let (into_outputs, pair_outputs) = (outputs(true), outputs(false));
+        let ns = nq + nu;
         quote! {
+            #[inline]
+            fn derivatives_into<F>(&self, __constants: &[f64; #k], q: &#rt::nalgebra::SVector<f64, #nq>, u: &#rt::nalgebra::SVector<f64, #nu>, loads: F, out: &mut [f64])
+            where
+                F: ::core::ops::FnOnce(&[#rt::BodyKinematics; #nb]) -> #loads_ty,
+            {
+                let __out = &mut out[..#ns];
+                #before
+                #vectors_before
+                let __kinematics: [#rt::BodyKinematics; #nb] = #kin;
+                let __loads: #loads_ty = loads(&__kinematics);
+                #after
+                #vectors_after
+                #into_outputs
+            }
+
             #[inline]
             fn derivatives_prepared<F>(&self, __constants: &[f64; #k], q: &#rt::nalgebra::SVector<f64, #nq>, u: &#rt::nalgebra::SVector<f64, #nu>, loads: F)
                 -> (#rt::nalgebra::SVector<f64, #nq>, #rt::nalgebra::SVector<f64, #nu>)
@@ -680,12 +734,84 @@ impl Emit<'_> {
                 F: ::core::ops::FnOnce(&[#rt::BodyKinematics; #nb]) -> #loads_ty,
             {
                 #before
+                #vectors_before
                 let __kinematics: [#rt::BodyKinematics; #nb] = #kin;
                 let __loads: #loads_ty = loads(&__kinematics);
                 #after
-                (#qd, #ud)
+                #vectors_after
+                let mut __pair = (#rt::nalgebra::SVector::<f64, #nq>::zeros(), #rt::nalgebra::SVector::<f64, #nu>::zeros());
+                {
+                    let __qd = __pair.0.as_mut_slice();
+                    let __ud = __pair.1.as_mut_slice();
+                    #pair_outputs
+                }
+                __pair
             }
         }
+    }
+
+    /// The outputs' stores: into one array `__out` (`into`), or into `__qd` and `__ud`. Vector
+    /// stores come first, by position; in one array a group of three is stored four wide when
+    /// the value after it is in the array, since that is written later (by a later store or a
+    /// scalar).
+    fn output_tokens(&self, code: &Code, plan: &Plan, into: bool) -> TokenStream {
+        let (nq, nu) = (self.nq, self.nu);
+        let place = |o: Output| match (o, into) {
+            (Output::Q(i), true) => (quote!(__out), i, nq + nu),
+            (Output::U(i), true) => (quote!(__out), nq + i, nq + nu),
+            (Output::Q(i), false) => (quote!(__qd), i, nq),
+            (Output::U(i), false) => (quote!(__ud), i, nu),
+        };
+        let mut stores: Vec<&(usize, Seed)> = plan.stores.iter().collect();
+        stores.sort_by_key(|(_, seed)| place(seed.outputs[0]).1);
+        let mut out = TokenStream::new();
+        for (op, seed) in stores {
+            out.extend(store_tokens(*op, seed, &place, into));
+        }
+        let vectorised: Vec<Output> = plan.outputs().collect();
+        let q = self
+            .eq
+            .qdot
+            .iter()
+            .enumerate()
+            .map(|(i, &x)| (Output::Q(i), x));
+        let u = self
+            .eq
+            .udot
+            .iter()
+            .enumerate()
+            .map(|(i, &x)| (Output::U(i), x));
+        for (o, x) in q.chain(u) {
+            if !vectorised.contains(&o) {
+                let ((target, p, _), v) = (place(o), code.operand(x));
+                out.extend(quote!(#target[#p] = #v;));
+            }
+        }
+        out
+    }
+
+    /// For each operation of `plan`, whether it depends on a load input (and so comes after
+    /// the loads closure).
+    fn op_dependence(&self, plan: &Plan) -> Vec<bool> {
+        let mut dep = Vec::with_capacity(plan.ops.len());
+        let scalar = |x: &Operand| match *x {
+            Operand::Node(id) | Operand::Recip(id) => self.depends[id.index()],
+        };
+        for op in &plan.ops {
+            let d = match op {
+                LaneOp::Load(..) | LaneOp::LoadConstants(_) => false,
+                LaneOp::Splat(x) => scalar(x),
+                LaneOp::Gather(lanes) => lanes.iter().any(|l| match l {
+                    Lane::Val(x) => scalar(x),
+                    _ => false,
+                }),
+                LaneOp::Permute(a, _) | LaneOp::Neg(a) => dep[*a],
+                LaneOp::Add(a, b) | LaneOp::Sub(a, b) | LaneOp::Mul(a, b) => dep[*a] || dep[*b],
+                LaneOp::MulAdd(a, b, c) => dep[*a] || dep[*b] || dep[*c],
+            };
+            dep.push(d);
+        }
+        dep
     }
 
     /// `derivatives_with_jacobian`: the same staging, with the kinematics' Jacobian handed to
@@ -894,6 +1020,130 @@ impl Emit<'_> {
             }
         }
     }
+}
+
+/// The outputs computed together in lanes: a floating root's Euler-parameter rates, position
+/// rates, angular and linear accelerations.
+pub(crate) fn seeds(model: &Model, eq: &Equations) -> Vec<Seed> {
+    let crate::model::Root::Floating {
+        orientation,
+        angular,
+        linear,
+        position,
+    } = model.root
+    else {
+        return Vec::new();
+    };
+    let q = |idx: &[usize]| Seed {
+        outputs: idx.iter().map(|&i| Output::Q(i)).collect(),
+        values: idx.iter().map(|&i| eq.qdot[i]).collect(),
+    };
+    let u = |idx: &[usize]| Seed {
+        outputs: idx.iter().map(|&i| Output::U(i)).collect(),
+        values: idx.iter().map(|&i| eq.udot[i]).collect(),
+    };
+    vec![q(&orientation), q(&position), u(&angular), u(&linear)]
+}
+
+fn vector_ident(k: usize) -> proc_macro2::Ident {
+    format_ident!("__v{}", k)
+}
+
+/// `let`s of the plan's operations selected by `select`, reading the scalars `code` emits.
+fn vector_lets(code: &Code, plan: &Plan, select: &dyn Fn(usize) -> bool) -> TokenStream {
+    let rt = runtime();
+    let lanes_ty = quote!(#rt::lanes::F64x4);
+    let scalar = |x: &Operand| match *x {
+        Operand::Node(id) => code.operand(id),
+        Operand::Recip(id) => {
+            let r = format_ident!("r{}", id.index());
+            quote!(#r)
+        }
+    };
+    let mut lets = Vec::new();
+    for (k, op) in plan.ops.iter().enumerate() {
+        if !select(k) {
+            continue;
+        }
+        let v = |i: &usize| vector_ident(*i);
+        let value = match op {
+            LaneOp::Load(st, at) => match st {
+                lanes::State::Q => quote!(#lanes_ty::load(q.as_slice(), #at)),
+                lanes::State::U => quote!(#lanes_ty::load(u.as_slice(), #at)),
+            },
+            LaneOp::LoadConstants(at) => quote!(#lanes_ty::load(__constants, #at)),
+            LaneOp::Splat(x) => {
+                let x = scalar(x);
+                quote!(#lanes_ty::splat(#x))
+            }
+            LaneOp::Gather(lanes) => {
+                let l = lanes.iter().map(|l| match l {
+                    Lane::Val(x) => scalar(x),
+                    Lane::Num(r) => literal(*r),
+                    Lane::Any => quote!(0.0f64),
+                });
+                quote!(#lanes_ty::new(#(#l),*))
+            }
+            LaneOp::Permute(a, p) => {
+                let a = v(a);
+                let imm = p
+                    .iter()
+                    .enumerate()
+                    .fold(0i32, |m, (k, &l)| m | (i32::from(l) << (2 * k)));
+                quote!(#a.permute::<#imm>())
+            }
+            LaneOp::Add(a, b) => {
+                let (a, b) = (v(a), v(b));
+                quote!(#a + #b)
+            }
+            LaneOp::Sub(a, b) => {
+                let (a, b) = (v(a), v(b));
+                quote!(#a - #b)
+            }
+            LaneOp::Mul(a, b) => {
+                let (a, b) = (v(a), v(b));
+                quote!(#a * #b)
+            }
+            LaneOp::MulAdd(a, b, c) => {
+                let (a, b, c) = (v(a), v(b), v(c));
+                quote!(#a.mul_add(#b, #c))
+            }
+            LaneOp::Neg(a) => {
+                let a = v(a);
+                quote!(-#a)
+            }
+        };
+        lets.push((vector_ident(k), value));
+    }
+    declare_as(&lets, &lanes_ty)
+}
+
+/// Stores of a seed's lanes, each output at its `place` (the array, the index, the array's
+/// length): one store of consecutive outputs of one array (four wide if `wide` and the value
+/// after them is in the array), else lane by lane.
+fn store_tokens(
+    op: usize,
+    seed: &Seed,
+    place: &dyn Fn(Output) -> (TokenStream, usize, usize),
+    wide: bool,
+) -> TokenStream {
+    let v = vector_ident(op);
+    let (target, first, n) = place(seed.outputs[0]);
+    let len = seed.outputs.len();
+    let consecutive = seed.outputs.iter().enumerate().all(|(k, &o)| {
+        let (t, p, _) = place(o);
+        t.to_string() == target.to_string() && p == first + k
+    });
+    if consecutive {
+        let lanes = if wide && first + 4 <= n { 4 } else { len };
+        return quote!(#v.store(#target, #first, #lanes););
+    }
+    let mut out = quote!(let __lanes = #v.to_array(););
+    for (k, &o) in seed.outputs.iter().enumerate() {
+        let (t, p, _) = place(o);
+        out.extend(quote!(#t[#p] = __lanes[#k];));
+    }
+    out
 }
 
 /// `FLOATING_ROOT`: where a floating root's slots are in q and u.

@@ -119,6 +119,14 @@ pub enum Rotation {
         /// The sine of the rotation angle.
         sin: Id,
     },
+    /// The rotation given by Euler parameters `(e1, e2, e3, e4)`, `e4` the scalar part, used
+    /// as given (not normalised), turning a vector by the quaternion product: `C v = v + e4 t +
+    /// e x t` with `t = 2 e x v` (and `C^T v = v - e4 t + e x t`), algebraically the matrix of
+    /// [`Rotation::euler_parameters`] (whose diagonal `1 - 2 (e_j^2 + e_k^2)` is what the
+    /// product expands to) in cross products, which four-lane code computes by permutations
+    /// ([`crate::lanes`]). A vector along one axis is turned by the matrix's row or column, and
+    /// [`FrameTree::dcm`] uses the matrix.
+    Quaternion([Id; 4]),
     /// A general direction-cosine matrix.
     Matrix(Mat3),
 }
@@ -193,19 +201,26 @@ impl Rotation {
 
     /// `[v]_parent = C [v]_child`.
     pub fn to_parent(&self, g: &mut Graph, v: Vec3) -> Vec3 {
-        match self {
-            Rotation::Identity => v,
-            Rotation::Axis { axis, cos, sin } => rotate_about(g, *axis, *cos, *sin, v, false),
-            Rotation::Matrix(m) => g.mat_vec(m, v),
-        }
+        self.turn(g, v, false, false)
     }
 
     /// `[v]_child = C^T [v]_parent`.
     pub fn to_child(&self, g: &mut Graph, v: Vec3) -> Vec3 {
+        self.turn(g, v, true, false)
+    }
+
+    /// `C v` (`C^T v` if `transpose`), a quaternion rotation by its matrix if `by_matrix`.
+    fn turn(&self, g: &mut Graph, v: Vec3, transpose: bool, by_matrix: bool) -> Vec3 {
         match self {
             Rotation::Identity => v,
-            Rotation::Axis { axis, cos, sin } => rotate_about(g, *axis, *cos, *sin, v, true),
-            Rotation::Matrix(m) => g.mat_t_vec(m, v),
+            Rotation::Axis { axis, cos, sin } => rotate_about(g, *axis, *cos, *sin, v, transpose),
+            Rotation::Quaternion(e) if by_matrix || along_one_axis(g, v) => {
+                let m = Rotation::euler_parameters(g, *e);
+                m.turn(g, v, transpose, false)
+            }
+            Rotation::Quaternion(e) => quaternion_rotate(g, *e, v, transpose),
+            Rotation::Matrix(m) if transpose => g.mat_t_vec(m, v),
+            Rotation::Matrix(m) => g.mat_vec(m, v),
         }
     }
 
@@ -218,6 +233,25 @@ impl Rotation {
         }
         transpose(&cols)
     }
+}
+
+/// Whether at most one component of `v` is nonzero (a unit vector, `Omega a3`).
+fn along_one_axis(g: &mut Graph, v: Vec3) -> bool {
+    let zero = g.zero();
+    v.iter().filter(|&&x| x != zero).count() <= 1
+}
+
+/// `C v` (or `C^T v`) for the Euler parameters `e`: `v + s t + e x t`, `t = 2 e x v`, with
+/// `s = e4` (or `-e4`).
+fn quaternion_rotate(g: &mut Graph, e: [Id; 4], v: Vec3, transpose: bool) -> Vec3 {
+    let axis = [e[0], e[1], e[2]];
+    let ev = g.cross(axis, v);
+    let t = ev.map(|x| g.scale(x, crate::expr::Rational::integer(2)));
+    let s = if transpose { g.neg(e[3]) } else { e[3] };
+    let st = g.vscale(s, t);
+    let et = g.cross(axis, t);
+    let turned = g.vadd(st, et);
+    g.vadd(v, turned)
 }
 
 /// `R_axis(angle) v` (or its transpose), with `R1, R2, R3` as in docs/MODEL.md §3.
@@ -303,6 +337,12 @@ impl FrameTree {
 
     /// The same vector with components in frame `to`.
     pub fn express(&self, g: &mut Graph, v: Vector, to: FrameId) -> Vector {
+        self.express_by(g, v, to, false)
+    }
+
+    /// [`FrameTree::express`], turning by the rotations' matrices if `by_matrix`: cheaper where
+    /// the same rotations' direction cosines are wanted anyway ([`FrameTree::dcm`]).
+    pub fn express_by(&self, g: &mut Graph, v: Vector, to: FrameId, by_matrix: bool) -> Vector {
         if v.frame == to {
             return v;
         }
@@ -314,7 +354,7 @@ impl FrameTree {
             .expect("frames of one tree share the root");
         let mut c = v.c;
         for f in up.iter().take_while(|&&f| f != common) {
-            c = self.frames[f.0].rotation.to_parent(g, c);
+            c = self.frames[f.0].rotation.turn(g, c, false, by_matrix);
         }
         for f in down
             .iter()
@@ -323,7 +363,7 @@ impl FrameTree {
             .into_iter()
             .rev()
         {
-            c = self.frames[f.0].rotation.to_child(g, c);
+            c = self.frames[f.0].rotation.turn(g, c, true, by_matrix);
         }
         Vector { frame: to, c }
     }
@@ -360,7 +400,7 @@ impl FrameTree {
                 frame: from,
                 c: g.unit(k),
             };
-            *col = self.express(g, e, to).c;
+            *col = self.express_by(g, e, to, true).c;
         }
         transpose(&cols)
     }
@@ -445,6 +485,39 @@ mod tests {
         for r in 0..3 {
             for k in 0..3 {
                 assert!((got[r][k] - want[r][k]).abs() < 1e-15);
+            }
+        }
+    }
+
+    /// The quaternion product turns a vector as the direction-cosine matrix does, both ways,
+    /// for Euler parameters off the unit sphere too (the identity holds for any four numbers:
+    /// the matrix's diagonal `1 - 2 (e_j^2 + e_k^2)` is what the product expands to). Bound
+    /// 1e-15: values of order one, a few roundings.
+    #[test]
+    fn the_quaternion_product_turns_vectors_as_the_matrix_does() {
+        let mut g = Graph::new();
+        let e: Vec<Id> = (0..4).map(|i| coord(&mut g, i)).collect();
+        let v: Vec<Id> = (4..7).map(|i| coord(&mut g, i)).collect();
+        let e = [e[0], e[1], e[2], e[3]];
+        let v = [v[0], v[1], v[2]];
+        let (quaternion, matrix) = (
+            Rotation::Quaternion(e),
+            Rotation::euler_parameters(&mut g, e),
+        );
+        let turned = [
+            (quaternion.to_parent(&mut g, v), matrix.to_parent(&mut g, v)),
+            (quaternion.to_child(&mut g, v), matrix.to_child(&mut g, v)),
+        ];
+        for values in [
+            [0.1, -0.2, 0.3, 0.86f64.sqrt(), 0.7, -1.1, 0.4],
+            [0.5, 0.4, -0.9, 0.2, -0.3, 0.8, 1.3],
+        ] {
+            let mut ev = Evaluator::new(&g, |s: Symbol| values[s.index as usize]);
+            for (a, b) in turned {
+                for k in 0..3 {
+                    let (x, y) = (ev.eval(a[k]), ev.eval(b[k]));
+                    assert!((x - y).abs() < 1e-15, "{x} against {y}");
+                }
             }
         }
     }

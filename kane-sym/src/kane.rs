@@ -256,8 +256,7 @@ impl Builder<'_> {
                 ..
             } => {
                 let e = orientation.map(|i| self.q[i]);
-                let rotation = Rotation::euler_parameters(&mut self.g, e);
-                let frame = self.frames.add(&name, a, rotation);
+                let frame = self.frames.add(&name, a, Rotation::Quaternion(e));
                 let w = angular.map(|i| self.u[i]);
                 let v = linear.map(|i| self.u[i]);
                 // omega^{n b} = Omega a_k + omega^{a b}; since a_k is fixed in a, its b-frame
@@ -751,15 +750,17 @@ impl Builder<'_> {
                 // Fixed root: its center of mass is O.
                 None => s.position,
             };
+            // By the matrix: the body's direction cosines below share its entries.
             let rel_a = self
                 .frames
-                .express(
+                .express_by(
                     g,
                     Vector {
                         frame: root_frame,
                         c: rel,
                     },
                     a,
+                    true,
                 )
                 .c;
             let position = match position_a {

@@ -8,7 +8,7 @@
 //!    their sums' common factors pulled out ([`factor`]), then [`jacobian`]: their Jacobian on
 //!    the same graph;
 //! 5. [`codegen`]: straight-line Rust through `quote`, the parameter-only values computed once
-//!    per model ([`prepare`]).
+//!    per model ([`prepare`]), a floating root's rates in four-lane vectors ([`lanes`]).
 //!
 //! [`expand`] runs them all; `kane-derive` is a thin shell around it.
 
@@ -22,6 +22,7 @@ pub mod factor;
 pub mod frames;
 pub mod jacobian;
 pub mod kane;
+pub mod lanes;
 pub mod model;
 pub mod prepare;
 pub mod solve;

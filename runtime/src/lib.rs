@@ -12,6 +12,7 @@
 //! - [`cr3bp`]: CR3BP dynamics, libration points, periodic orbits and families, reference
 //!   trajectories.
 //! - [`display`]: numbers in messages, rounded.
+//! - [`lanes`]: four `f64` lanes (AVX2 where built for it), the generated code's vector type.
 //! - [`roots`]: the one scalar root finder (Illinois), for events and family searches.
 //! - [`stability`]: the coupled state-transition matrix and monodromy, linearization about
 //!   equilibria at the collinear points, periodic orbit-attitude solutions and their families.
@@ -26,6 +27,7 @@ pub mod cr3bp;
 pub mod differences;
 pub mod display;
 pub mod integrate;
+pub mod lanes;
 pub mod loads;
 pub mod model;
 pub mod roots;

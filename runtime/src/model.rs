@@ -388,6 +388,20 @@ pub trait KaneModel<const NQ: usize, const NU: usize, const NB: usize, const NA:
     ) -> (SVector<f64, NQ>, SVector<f64, NU>)
     where
         F: FnOnce(&[BodyKinematics; NB]) -> Loads<NB, NA>;
+    /// [`KaneModel::derivatives_prepared`] written into `out`: q' into `out[..NQ]` and u' into
+    /// `out[NQ..NQ + NU]`, as an integrator's state derivative holds them, the same values bit
+    /// for bit. The generated code computes a floating root's rates in four-lane vectors and
+    /// stores them four values wide where the value after a group is written afterwards, which
+    /// only one array for both lets it do. Panics if `out` is shorter than `NQ + NU`.
+    fn derivatives_into<F>(
+        &self,
+        constants: &Self::Constants,
+        q: &SVector<f64, NQ>,
+        u: &SVector<f64, NU>,
+        loads: F,
+        out: &mut [f64],
+    ) where
+        F: FnOnce(&[BodyKinematics; NB]) -> Loads<NB, NA>;
     /// q' and u' at a state. The loads are computed by `loads` from the body kinematics, so
     /// kinematics, loads and dynamics share one straight-line evaluation.
     #[inline]

@@ -120,6 +120,11 @@ impl Graph {
         Graph::default()
     }
 
+    /// The id of leaf `s`, if the graph holds it.
+    pub fn find_symbol(&self, s: Symbol) -> Option<Id> {
+        self.interned.get(&Node::Sym(s)).copied()
+    }
+
     /// Number of nodes in the arena.
     pub fn len(&self) -> usize {
         self.nodes.len()

@@ -369,13 +369,13 @@ where
         };
         let q = y.fixed_rows::<NQ>(r).into_owned();
         let u = y.fixed_rows::<NU>(r + NQ).into_owned();
-        let (qd, ud) = self
-            .model
-            .derivatives_prepared(&self.constants, &q, &u, |k| {
-                self.loads_at(t, &reference, &q, &u, k)
-            });
-        out.fixed_rows_mut::<NQ>(r).copy_from(&qd);
-        out.fixed_rows_mut::<NU>(r + NQ).copy_from(&ud);
+        self.model.derivatives_into(
+            &self.constants,
+            &q,
+            &u,
+            |k| self.loads_at(t, &reference, &q, &u, k),
+            &mut out.as_mut_slice()[r..],
+        );
     }
 
     /// q', u' (SI) and their Jacobian at time `t` (s) with the reference point at `reference`
