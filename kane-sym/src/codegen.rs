@@ -711,6 +711,15 @@ impl Emit<'_> {
         let outputs = |into: bool| self.output_tokens(&code, &plan, into);
         let (into_outputs, pair_outputs) = (outputs(true), outputs(false));
         let ns = nq + nu;
+        // One evaluation, emitted into both functions (each stores its own way).
+        let body = quote! {
+            #before
+            #vectors_before
+            let __kinematics: [#rt::BodyKinematics; #nb] = #kin;
+            let __loads: #loads_ty = loads(&__kinematics);
+            #after
+            #vectors_after
+        };
         quote! {
             #[inline]
             fn derivatives_into<F>(&self, __constants: &[f64; #k], q: &#rt::nalgebra::SVector<f64, #nq>, u: &#rt::nalgebra::SVector<f64, #nu>, loads: F, out: &mut [f64])
@@ -718,12 +727,7 @@ impl Emit<'_> {
                 F: ::core::ops::FnOnce(&[#rt::BodyKinematics; #nb]) -> #loads_ty,
             {
                 let __out = &mut out[..#ns];
-                #before
-                #vectors_before
-                let __kinematics: [#rt::BodyKinematics; #nb] = #kin;
-                let __loads: #loads_ty = loads(&__kinematics);
-                #after
-                #vectors_after
+                #body
                 #into_outputs
             }
 
@@ -733,12 +737,7 @@ impl Emit<'_> {
             where
                 F: ::core::ops::FnOnce(&[#rt::BodyKinematics; #nb]) -> #loads_ty,
             {
-                #before
-                #vectors_before
-                let __kinematics: [#rt::BodyKinematics; #nb] = #kin;
-                let __loads: #loads_ty = loads(&__kinematics);
-                #after
-                #vectors_after
+                #body
                 let mut __pair = (#rt::nalgebra::SVector::<f64, #nq>::zeros(), #rt::nalgebra::SVector::<f64, #nu>::zeros());
                 {
                     let __qd = __pair.0.as_mut_slice();
