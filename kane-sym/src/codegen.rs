@@ -397,7 +397,7 @@ fn kinematics_roots(eq: &Equations) -> Vec<Id> {
 
 /// Operation counts of each generated function, after common-subexpression elimination (the
 /// Jacobian's zero without a symbolic one: `jacobian = false` takes differences at run time).
-/// `prepared` is the models' parameter-only part ([`state_roots`]), whose constants are counted.
+/// `prepared` is the models' parameter-only part (`state_roots`), whose constants are counted.
 pub fn operations(
     eq: &Equations,
     jac: Option<&JacobianEquations>,
@@ -1169,7 +1169,7 @@ fn floating_root_tokens(model: &Model) -> TokenStream {
 }
 
 /// The `impl KaneModel for ...` of a model (and `ModelSizes`, `Default`), one generated function
-/// per [`Emit`] method. The Jacobian is derived here, on `eq`'s graph (new nodes only).
+/// per `Emit` method. The Jacobian is derived here, on `eq`'s graph (new nodes only).
 pub fn generate(model: &Model, eq: &mut Equations) -> Generated {
     let jac = model.symbolic_jacobian.then(|| derive_jacobian(eq));
     let roots = state_roots(eq, jac.as_ref());
