@@ -153,6 +153,11 @@ struct Planner<'a> {
     wanted: Vec<Vec<Id>>,
     /// The packs being built (a pack its own operands ask for is gathered instead).
     active: std::collections::HashSet<Lanes>,
+    /// The number of operations past which the seed being built is given up: every further
+    /// pack is gathered.
+    budget: usize,
+    /// For each value, the packs holding it in some lane, in order.
+    holders: HashMap<Lane, Vec<usize>>,
 }
 
 /// Plans the seeds' vectors over the prepared evaluation of the graph (`nq` coordinates, `nu`
@@ -211,6 +216,8 @@ fn plan_with<'a>(
         group_of,
         wanted: Vec::new(),
         active: Default::default(),
+        budget: usize::MAX,
+        holders: HashMap::new(),
     };
     for seed in seeds {
         let mark = (p.plan.ops.len(), p.memo.clone());
@@ -218,14 +225,21 @@ fn plan_with<'a>(
         for (l, &v) in lanes.iter_mut().zip(&seed.values) {
             *l = p.lane_of(v);
         }
+        let scalar = p.cone_ops(&seed.values);
+        // Building stops at the budget: a seed with more vector operations than its scalar
+        // ones is dropped anyway (a multibody model's accelerations would be thousands).
+        p.budget = mark.0 + scalar;
         let top = p.build_as_given(lanes);
         let vector: usize = p.plan.ops[mark.0..].iter().map(op_cost).sum();
-        if vector < p.cone_ops(&seed.values) {
+        if vector < scalar {
             p.plan.stores.push((top, seed.clone()));
         } else {
             p.plan.ops.truncate(mark.0);
             p.plan.holds.truncate(mark.0);
             p.memo = mark.1;
+            for packs in p.holders.values_mut() {
+                packs.retain(|&k| k < mark.0);
+            }
         }
     }
     p
@@ -276,7 +290,20 @@ impl Planner<'_> {
         self.plan.holds.push(holds);
         let k = self.plan.ops.len() - 1;
         self.memo.insert(holds, k);
+        self.index_holds(k);
         k
+    }
+
+    /// Files pack `k` under each value it holds.
+    fn index_holds(&mut self, k: usize) {
+        for l in self.plan.holds[k] {
+            if l != Lane::Any {
+                let packs = self.holders.entry(l).or_default();
+                if packs.last() != Some(&k) {
+                    packs.push(k);
+                }
+            }
+        }
     }
 
     /// The pack holding `lanes` (`Any` lanes hold whatever comes). Computed values are
@@ -335,6 +362,9 @@ impl Planner<'_> {
     }
 
     fn build_new(&mut self, lanes: Lanes) -> usize {
+        if self.plan.ops.len() > self.budget {
+            return self.gather(lanes);
+        }
         if let Some(&k) = self.memo.get(&lanes) {
             return k;
         }
@@ -386,7 +416,10 @@ impl Planner<'_> {
     /// An existing pack holding every used lane's value in some lane.
     fn permutation(&mut self, lanes: &Lanes) -> Option<usize> {
         let mut best: Option<(usize, [u8; 4])> = None;
-        'packs: for (k, holds) in self.plan.holds.iter().enumerate() {
+        let first = lanes.iter().find(|l| **l != Lane::Any)?;
+        let candidates = self.holders.get(first)?;
+        'packs: for &k in candidates {
+            let holds = &self.plan.holds[k];
             let mut pattern = [0u8, 1, 2, 3];
             for (i, l) in lanes.iter().enumerate() {
                 if *l == Lane::Any {
@@ -573,6 +606,7 @@ impl Planner<'_> {
     fn name(&mut self, k: usize, lanes: Lanes) -> usize {
         if self.plan.holds[k] == [Lane::Any; 4] {
             self.plan.holds[k] = lanes;
+            self.index_holds(k);
         }
         self.memo.insert(lanes, k);
         k
