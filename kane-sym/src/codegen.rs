@@ -676,18 +676,7 @@ impl Emit<'_> {
         let k = self.prepared.items.len();
         let g = &self.eq.graph;
         let plan = lanes::plan(g, self.prepared, [nq, nu], &seeds(self.model, self.eq));
-        let vectorised: Vec<Output> = plan.outputs().collect();
-        let mut roots: Vec<Id> = Vec::new();
-        for (i, &x) in self.eq.qdot.iter().enumerate() {
-            if !vectorised.contains(&Output::Q(i)) {
-                roots.push(x);
-            }
-        }
-        for (i, &x) in self.eq.udot.iter().enumerate() {
-            if !vectorised.contains(&Output::U(i)) {
-                roots.push(x);
-            }
-        }
+        let mut roots: Vec<Id> = self.scalar_outputs(&plan).map(|(_, x)| x).collect();
         roots.extend(kinematics_roots(self.eq));
         let scalars = plan.scalars();
         roots.extend(scalars.iter().map(|x| match *x {
@@ -756,10 +745,10 @@ impl Emit<'_> {
     fn output_tokens(&self, code: &Code, plan: &Plan, into: bool) -> TokenStream {
         let (nq, nu) = (self.nq, self.nu);
         let place = |o: Output| match (o, into) {
-            (Output::Q(i), true) => (quote!(__out), i, nq + nu),
-            (Output::U(i), true) => (quote!(__out), nq + i, nq + nu),
-            (Output::Q(i), false) => (quote!(__qd), i, nq),
-            (Output::U(i), false) => (quote!(__ud), i, nu),
+            (Output::Q(i), true) => ("__out", i, nq + nu),
+            (Output::U(i), true) => ("__out", nq + i, nq + nu),
+            (Output::Q(i), false) => ("__qd", i, nq),
+            (Output::U(i), false) => ("__ud", i, nu),
         };
         let mut stores: Vec<&(usize, Seed)> = plan.stores.iter().collect();
         stores.sort_by_key(|(_, seed)| place(seed.outputs[0]).1);
@@ -767,6 +756,16 @@ impl Emit<'_> {
         for (op, seed) in stores {
             out.extend(store_tokens(*op, seed, &place, into));
         }
+        for (o, x) in self.scalar_outputs(plan) {
+            let ((target, p, _), v) = (place(o), code.operand(x));
+            let target = format_ident!("{}", target);
+            out.extend(quote!(#target[#p] = #v;));
+        }
+        out
+    }
+
+    /// The outputs (q' and u') the plan leaves to scalar code, with their expressions.
+    fn scalar_outputs<'p>(&'p self, plan: &'p Plan) -> impl Iterator<Item = (Output, Id)> + 'p {
         let vectorised: Vec<Output> = plan.outputs().collect();
         let q = self
             .eq
@@ -780,13 +779,7 @@ impl Emit<'_> {
             .iter()
             .enumerate()
             .map(|(i, &x)| (Output::U(i), x));
-        for (o, x) in q.chain(u) {
-            if !vectorised.contains(&o) {
-                let ((target, p, _), v) = (place(o), code.operand(x));
-                out.extend(quote!(#target[#p] = #v;));
-            }
-        }
-        out
+        q.chain(u).filter(move |(o, _)| !vectorised.contains(o))
     }
 
     /// For each operation of `plan`, whether it depends on a load input (and so comes after
@@ -1117,13 +1110,13 @@ fn vector_lets(code: &Code, plan: &Plan, select: &dyn Fn(usize) -> bool) -> Toke
     declare_as(&lets, &lanes_ty)
 }
 
-/// Stores of a seed's lanes, each output at its `place` (the array, the index, the array's
-/// length): one store of consecutive outputs of one array (four wide if `wide` and the value
-/// after them is in the array), else lane by lane.
+/// Stores of a seed's lanes, each output at its `place` (the array's name, the index, the
+/// array's length): one store of consecutive outputs of one array (four wide if `wide` and the
+/// value after them is in the array), else lane by lane.
 fn store_tokens(
     op: usize,
     seed: &Seed,
-    place: &dyn Fn(Output) -> (TokenStream, usize, usize),
+    place: &dyn Fn(Output) -> (&'static str, usize, usize),
     wide: bool,
 ) -> TokenStream {
     let v = vector_ident(op);
@@ -1131,15 +1124,19 @@ fn store_tokens(
     let len = seed.outputs.len();
     let consecutive = seed.outputs.iter().enumerate().all(|(k, &o)| {
         let (t, p, _) = place(o);
-        t.to_string() == target.to_string() && p == first + k
+        t == target && p == first + k
     });
     if consecutive {
-        let lanes = if wide && first + 4 <= n { 4 } else { len };
+        let (target, lanes) = (
+            format_ident!("{}", target),
+            if wide && first + 4 <= n { 4 } else { len },
+        );
         return quote!(#v.store(#target, #first, #lanes););
     }
     let mut out = quote!(let __lanes = #v.to_array(););
     for (k, &o) in seed.outputs.iter().enumerate() {
         let (t, p, _) = place(o);
+        let t = format_ident!("{}", t);
         out.extend(quote!(#t[#p] = __lanes[#k];));
     }
     out

@@ -1,5 +1,5 @@
-//! The parameter-only values computed once (`constants`, `derivatives_prepared`): the same
-//! numbers as `derivatives`, bit for bit, over random states and parameters; stale after a
+//! The parameter-only values computed once (`constants`, `derivatives_prepared`,
+//! `derivatives_into`): the same numbers as `derivatives`, bit for bit, over random states and parameters; stale after a
 //! parameter changes, as documented; and what they take out of the evaluation.
 
 use kane_models::{RigidBody, TwoBody};
@@ -45,6 +45,14 @@ fn prepared_evaluation_is_the_evaluation_bit_for_bit() {
         let plain = model.derivatives(&q, &u, |_| loads);
         let prepared = model.derivatives_prepared(&constants, &q, &u, |_| loads);
         assert_eq!(plain, prepared);
+        // Into one array (with room after it, which stays as it was): the same bits.
+        let mut out = [f64::NAN; 18];
+        model.derivatives_into(&constants, &q, &u, |_| loads, &mut out);
+        let (qd, ud) = prepared;
+        for (k, want) in qd.iter().chain(ud.iter()).enumerate() {
+            assert_eq!(out[k].to_bits(), want.to_bits(), "output {k}");
+        }
+        assert!(out[15..].iter().all(|x| x.is_nan()));
     }
 }
 
