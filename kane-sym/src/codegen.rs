@@ -676,9 +676,12 @@ impl Emit<'_> {
         let k = self.prepared.items.len();
         let g = &self.eq.graph;
         let plan = lanes::plan(g, self.prepared, [nq, nu], &seeds(self.model, self.eq));
+        let computed = lanes::plan_constants(g, self.prepared, &plan)
+            .map(|(plan, of_load)| ConstantVectors { plan, of_load });
         let mut roots: Vec<Id> = self.scalar_outputs(&plan).map(|(_, x)| x).collect();
         roots.extend(kinematics_roots(self.eq));
-        let scalars = plan.scalars();
+        let mut scalars = plan.scalars();
+        scalars.extend(computed.iter().flat_map(|c| c.plan.scalars()));
         roots.extend(scalars.iter().map(|x| match *x {
             Operand::Node(id) | Operand::Recip(id) => id,
         }));
@@ -692,24 +695,66 @@ impl Emit<'_> {
             bind_state(self.model, s)
         });
         let op_depends = self.op_dependence(&plan);
-        let vectors_before = vector_lets(&code, &plan, &|k| !op_depends[k]);
+        let vectors_before =
+            |computed| vector_lets(&code, &plan, &|k| !op_depends[k], vector_ident, computed);
+        let prepared_vectors = vectors_before(None);
+        let plain_vectors = computed.as_ref().map(|c| {
+            let constant_vectors = vector_lets(&code, &c.plan, &|_| true, constant_ident, None);
+            let vectors = vectors_before(Some(c));
+            quote!(#constant_vectors #vectors)
+        });
         let kin = self.kinematics_array(&code);
         let after = code.statements(&|id| self.depends[id.index()], &|s| self.bind_loads(s));
-        let vectors_after = vector_lets(&code, &plan, &|k| op_depends[k]);
+        let vectors_after = vector_lets(&code, &plan, &|k| op_depends[k], vector_ident, None);
         let loads_ty = self.loads_type();
         let outputs = |into: bool| self.output_tokens(&code, &plan, into);
         let (into_outputs, pair_outputs) = (outputs(true), outputs(false));
         let ns = nq + nu;
-        // One evaluation, emitted into both functions (each stores its own way).
-        let body = quote! {
-            #before
-            #vectors_before
-            let __kinematics: [#rt::BodyKinematics; #nb] = #kin;
-            let __loads: #loads_ty = loads(&__kinematics);
-            #after
-            #vectors_after
+        // One evaluation, emitted into each function (each stores its own way; `derivatives`
+        // computes its constant vectors from the parameters).
+        let body = |vectors_before: TokenStream| {
+            quote! {
+                #before
+                #vectors_before
+                let __kinematics: [#rt::BodyKinematics; #nb] = #kin;
+                let __loads: #loads_ty = loads(&__kinematics);
+                #after
+                #vectors_after
+            }
         };
+        let pair = |body: TokenStream| {
+            quote! {
+                #body
+                let mut __pair = (#rt::nalgebra::SVector::<f64, #nq>::zeros(), #rt::nalgebra::SVector::<f64, #nu>::zeros());
+                {
+                    let __qd = __pair.0.as_mut_slice();
+                    let __ud = __pair.1.as_mut_slice();
+                    #pair_outputs
+                }
+                __pair
+            }
+        };
+        // Loaded from the constants array, the constant vectors of an inlined `constants()`
+        // come through memory in other groupings than it stores them (a stall on every load).
+        let plain = plain_vectors.map(|vectors| {
+            let constants = self.bind_constants();
+            let evaluation = pair(body(vectors));
+            quote! {
+                #[inline]
+                fn derivatives<F>(&self, q: &#rt::nalgebra::SVector<f64, #nq>, u: &#rt::nalgebra::SVector<f64, #nu>, loads: F)
+                    -> (#rt::nalgebra::SVector<f64, #nq>, #rt::nalgebra::SVector<f64, #nu>)
+                where
+                    F: ::core::ops::FnOnce(&[#rt::BodyKinematics; #nb]) -> #loads_ty,
+                {
+                    #constants
+                    #evaluation
+                }
+            }
+        });
+        let (body, prepared_pair) = (body(prepared_vectors.clone()), pair(body(prepared_vectors)));
         quote! {
+            #plain
+
             #[inline]
             fn derivatives_into<F>(&self, __constants: &[f64; #k], q: &#rt::nalgebra::SVector<f64, #nq>, u: &#rt::nalgebra::SVector<f64, #nu>, loads: F, out: &mut [f64])
             where
@@ -726,14 +771,7 @@ impl Emit<'_> {
             where
                 F: ::core::ops::FnOnce(&[#rt::BodyKinematics; #nb]) -> #loads_ty,
             {
-                #body
-                let mut __pair = (#rt::nalgebra::SVector::<f64, #nq>::zeros(), #rt::nalgebra::SVector::<f64, #nu>::zeros());
-                {
-                    let __qd = __pair.0.as_mut_slice();
-                    let __ud = __pair.1.as_mut_slice();
-                    #pair_outputs
-                }
-                __pair
+                #prepared_pair
             }
         }
     }
@@ -797,7 +835,7 @@ impl Emit<'_> {
                     Lane::Val(x) => scalar(x),
                     _ => false,
                 }),
-                LaneOp::Permute(a, _) | LaneOp::Neg(a) => dep[*a],
+                LaneOp::Permute(a, _) | LaneOp::Neg(a) | LaneOp::Recip(a) => dep[*a],
                 LaneOp::Add(a, b) | LaneOp::Sub(a, b) | LaneOp::Mul(a, b) => dep[*a] || dep[*b],
                 LaneOp::MulAdd(a, b, c) => dep[*a] || dep[*b] || dep[*c],
             };
@@ -1041,8 +1079,26 @@ fn vector_ident(k: usize) -> proc_macro2::Ident {
     format_ident!("__v{}", k)
 }
 
-/// `let`s of the plan's operations selected by `select`, reading the scalars `code` emits.
-fn vector_lets(code: &Code, plan: &Plan, select: &dyn Fn(usize) -> bool) -> TokenStream {
+/// The constant vectors of a plan computed from the parameters ([`lanes::plan_constants`]):
+/// their operations, and which of them each load of the constants array becomes.
+struct ConstantVectors {
+    plan: Plan,
+    of_load: Vec<(usize, usize)>,
+}
+
+fn constant_ident(k: usize) -> proc_macro2::Ident {
+    format_ident!("__k{}", k)
+}
+
+/// `let`s of the plan's operations selected by `select`, reading the scalars `code` emits,
+/// named by `ident`; the loads of the constants array read `computed` instead, if given.
+fn vector_lets(
+    code: &Code,
+    plan: &Plan,
+    select: &dyn Fn(usize) -> bool,
+    ident: fn(usize) -> proc_macro2::Ident,
+    computed: Option<&ConstantVectors>,
+) -> TokenStream {
     let rt = runtime();
     let lanes_ty = quote!(#rt::lanes::F64x4);
     let scalar = |x: &Operand| match *x {
@@ -1057,13 +1113,24 @@ fn vector_lets(code: &Code, plan: &Plan, select: &dyn Fn(usize) -> bool) -> Toke
         if !select(k) {
             continue;
         }
-        let v = |i: &usize| vector_ident(*i);
+        let v = |i: &usize| ident(*i);
         let value = match op {
             LaneOp::Load(st, at) => match st {
                 lanes::State::Q => quote!(#lanes_ty::load(q.as_slice(), #at)),
                 lanes::State::U => quote!(#lanes_ty::load(u.as_slice(), #at)),
             },
-            LaneOp::LoadConstants(at) => quote!(#lanes_ty::load(__constants, #at)),
+            LaneOp::LoadConstants(at) => match computed {
+                Some(c) => {
+                    let (_, top) = c
+                        .of_load
+                        .iter()
+                        .find(|(load, _)| *load == k)
+                        .expect("computed");
+                    let top = constant_ident(*top);
+                    quote!(#top)
+                }
+                None => quote!(#lanes_ty::load(__constants, #at)),
+            },
             LaneOp::Splat(x) => {
                 let x = scalar(x);
                 quote!(#lanes_ty::splat(#x))
@@ -1104,8 +1171,12 @@ fn vector_lets(code: &Code, plan: &Plan, select: &dyn Fn(usize) -> bool) -> Toke
                 let a = v(a);
                 quote!(-#a)
             }
+            LaneOp::Recip(a) => {
+                let a = v(a);
+                quote!(#lanes_ty::splat(1.0f64) / #a)
+            }
         };
-        lets.push((vector_ident(k), value));
+        lets.push((ident(k), value));
     }
     declare_as(&lets, &lanes_ty)
 }

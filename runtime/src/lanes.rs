@@ -120,6 +120,14 @@ mod avx2 {
         }
     }
 
+    impl core::ops::Div for F64x4 {
+        type Output = F64x4;
+        #[inline(always)]
+        fn div(self, b: F64x4) -> F64x4 {
+            F64x4(unsafe { _mm256_div_pd(self.0, b.0) })
+        }
+    }
+
     impl core::ops::Neg for F64x4 {
         type Output = F64x4;
         #[inline(always)]
@@ -236,6 +244,14 @@ mod portable {
         }
     }
 
+    impl core::ops::Div for F64x4 {
+        type Output = F64x4;
+        #[inline(always)]
+        fn div(self, b: F64x4) -> F64x4 {
+            self.zip(b, |x, y| x / y)
+        }
+    }
+
     impl core::ops::Neg for F64x4 {
         type Output = F64x4;
         #[inline(always)]
@@ -292,6 +308,7 @@ mod tests {
         same(v(0) + v(1), p(0) + p(1), "add");
         same(v(0) - v(2), p(0) - p(2), "sub");
         same(v(3) * v(4), p(3) * p(4), "mul");
+        same(v(4) / v(0), p(4) / p(0), "div");
         same(-v(1), -p(1), "neg");
         same(
             v(0).mul_add(v(1), v(4)),

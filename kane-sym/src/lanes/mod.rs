@@ -9,12 +9,20 @@
 //! constant vectors. A pack whose lanes are one value is a broadcast; one whose lanes another
 //! pack already holds in some order is a permutation of it; coordinates and speeds are loaded
 //! four at a time; anything else is gathered from scalar code. A seed is kept only if its
-//! vector operations are fewer than the scalar operations they replace.
+//! vector operations are fewer than the scalar operations they replace. The plan's
+//! permutations are then sunk into what they permute where that saves some (`lanes/sink.rs`).
+//!
+//! An evaluation not handed the constants array computes the constant vectors the plan loads
+//! from it from the parameters instead ([`plan_constants`]): reciprocals as one division of
+//! the pack of their bases. (Through an inlined `constants()`, the compiler stores the array's
+//! values in other groupings than the vectors load them, a stall on each load.)
 
 use std::collections::HashMap;
 
 use crate::expr::{Graph, Id, Node, Rational, SymbolKind};
 use crate::prepare::{Constant, Prepared};
+
+mod sink;
 
 /// A scalar the vector code reads.
 #[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
@@ -71,6 +79,8 @@ pub enum Op {
     MulAdd(usize, usize, usize),
     /// Lane-wise negation.
     Neg(usize),
+    /// Lane-wise reciprocal.
+    Recip(usize),
 }
 
 /// Where a lane of a seed goes.
@@ -158,6 +168,9 @@ struct Planner<'a> {
     budget: usize,
     /// For each value, the packs holding it in some lane, in order.
     holders: HashMap<Lane, Vec<usize>>,
+    /// Whether parameter-only values are computed from the parameters (the constant vectors of
+    /// an evaluation not handed the constants) rather than read from the constants array.
+    plain: bool,
 }
 
 /// Plans the seeds' vectors over the prepared evaluation of the graph (`nq` coordinates, `nu`
@@ -168,7 +181,62 @@ pub fn plan(g: &Graph, prepared: &Prepared, [nq, nu]: [usize; 2], seeds: &[Seed]
     // such group once, in one pack.
     let first = plan_with(g, prepared, [nq, nu], seeds, HashMap::new());
     let group_of = groups(first.wanted);
-    plan_with(g, prepared, [nq, nu], seeds, group_of).plan
+    let mut plan = plan_with(g, prepared, [nq, nu], seeds, group_of).plan;
+    sink::sink_permutations(&mut plan);
+    plan
+}
+
+/// The constant vectors `plan` loads from the constants array, computed from the parameters
+/// instead, for an evaluation that is not handed the constants: the operations, and for each
+/// load of `plan` the operation holding its lanes. `None` if some lane would need a
+/// parameter-only value the constants array does not hold.
+pub fn plan_constants(
+    g: &Graph,
+    prepared: &Prepared,
+    plan: &Plan,
+) -> Option<(Plan, Vec<(usize, usize)>)> {
+    let live = sink::live_lanes(plan);
+    let mut p = Planner {
+        g,
+        prepared,
+        nq: 0,
+        nu: 0,
+        plan: Plan::default(),
+        memo: HashMap::new(),
+        group_of: HashMap::new(),
+        wanted: Vec::new(),
+        active: Default::default(),
+        budget: usize::MAX,
+        holders: HashMap::new(),
+        plain: true,
+    };
+    let mut tops = Vec::new();
+    for (k, op) in plan.ops.iter().enumerate() {
+        let Op::LoadConstants(at) = *op else {
+            continue;
+        };
+        let mut lanes = [Lane::Any; 4];
+        for (j, l) in lanes.iter_mut().enumerate().filter(|&(j, _)| live[k][j]) {
+            *l = match prepared.items[at + j] {
+                Constant::Value(id) => p.lane_of(id),
+                Constant::Reciprocal(id) => Lane::Val(Operand::Recip(id)),
+            };
+        }
+        tops.push((k, p.build_as_given(lanes)));
+    }
+    // The scalars it reads are parameters, numbers and what the constants array holds.
+    let readable = |x: &Operand| match *x {
+        Operand::Node(id) => {
+            matches!(g.node(id), Node::Sym(_) | Node::Num(_))
+                || prepared.slot(Constant::Value(id)).is_some()
+        }
+        Operand::Recip(id) => prepared.slot(Constant::Reciprocal(id)).is_some(),
+    };
+    p.plan
+        .scalars()
+        .iter()
+        .all(readable)
+        .then_some((p.plan, tops))
 }
 
 /// The sets of values packs asked for, merged where they overlap and fit in four lanes: each
@@ -218,6 +286,7 @@ fn plan_with<'a>(
         active: Default::default(),
         budget: usize::MAX,
         holders: HashMap::new(),
+        plain: false,
     };
     for seed in seeds {
         let mark = (p.plan.ops.len(), p.memo.clone());
@@ -265,12 +334,13 @@ impl Planner<'_> {
         let Operand::Node(id) = x else {
             return Shape::Leaf;
         };
-        if self.prepared.slot(Constant::Value(id)).is_some() {
+        if !self.plain && self.prepared.slot(Constant::Value(id)).is_some() {
             return Shape::Leaf;
         }
         match self.g.node(id) {
             Node::Num(_) | Node::Sym(_) => Shape::Leaf,
             Node::Add { terms, constant } => Shape::Sum(terms, *constant),
+            Node::Mul(f) if self.plain => Shape::Prod(f),
             Node::Mul(_) => Shape::Prod(self.prepared.factors(self.g, id)),
             Node::Sin(_) | Node::Cos(_) | Node::Sqrt(_) => Shape::Other,
         }
@@ -373,15 +443,28 @@ impl Planner<'_> {
         if used.iter().all(|l| matches!(l, Lane::Num(_))) {
             return self.push(Op::Gather(lanes), lanes);
         }
+        // One leaf in every lane is broadcast from memory (a load, not a shuffle); a computed
+        // value already in some pack is permuted (a shuffle either way).
+        let single = match used.first() {
+            Some(&Lane::Val(x)) if used.iter().all(|l| *l == Lane::Val(x)) => Some(x),
+            _ => None,
+        };
+        if let Some(x) = single.filter(|&x| matches!(self.shape(x), Shape::Leaf)) {
+            return match self.memo.get(&[Lane::Val(x); 4]) {
+                Some(&k) => k,
+                None => self.push(Op::Splat(x), [Lane::Val(x); 4]),
+            };
+        }
         if let Some(k) = self.permutation(&lanes) {
             return k;
         }
-        if let Some(&Lane::Val(x)) = used.first() {
-            if used.iter().all(|l| *l == Lane::Val(x)) {
-                return self.push(Op::Splat(x), [Lane::Val(x); 4]);
-            }
+        if let Some(x) = single {
+            return self.push(Op::Splat(x), [Lane::Val(x); 4]);
         }
         if let Some(k) = self.constants(&lanes) {
+            return k;
+        }
+        if let Some(k) = self.reciprocals(&lanes) {
             return k;
         }
         let shapes: Vec<Shape> = used
@@ -453,8 +536,30 @@ impl Planner<'_> {
         Some(self.push(Op::Permute(k, pattern), holds))
     }
 
+    /// Reciprocals in every lane, computed from the parameters: one division of the pack of
+    /// their bases.
+    fn reciprocals(&mut self, lanes: &Lanes) -> Option<usize> {
+        if !self.plain {
+            return None;
+        }
+        // A lane nobody reads divides 1 by 1.
+        let mut bases = [Lane::Any; 4];
+        for (b, l) in bases.iter_mut().zip(lanes) {
+            *b = match *l {
+                Lane::Any => Lane::Num(Rational::integer(1)),
+                Lane::Val(Operand::Recip(id)) => Lane::Val(Operand::Node(id)),
+                _ => return None,
+            };
+        }
+        let k = self.build(bases);
+        Some(self.push(Op::Recip(k), *lanes))
+    }
+
     /// Values of the constants array at consecutive slots, in order: one load.
     fn constants(&mut self, lanes: &Lanes) -> Option<usize> {
+        if self.plain {
+            return None;
+        }
         let mut first = None;
         for (k, l) in lanes.iter().enumerate() {
             let slot = match *l {

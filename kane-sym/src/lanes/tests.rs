@@ -59,8 +59,8 @@ fn three_bodies() -> Model {
 }
 
 /// The plan's vector operations, interpreted lane by lane with the scalars evaluated from
-/// the graph, against the scalar outputs: returns the worst relative difference and how
-/// many seeds were kept.
+/// the graph, against the scalar outputs, with the constant vectors loaded and computed from
+/// the parameters: returns the worst relative difference and how many seeds were kept.
 fn check_plan(model: &Model, mut eq: Equations, seed: u64) -> (f64, usize) {
     let mut roots = eq.qdot.clone();
     roots.extend(&eq.udot);
@@ -95,42 +95,67 @@ fn check_plan(model: &Model, mut eq: Equations, seed: u64) -> (f64, usize) {
         Constant::Value(id) => values[id.index()],
         Constant::Reciprocal(id) => 1.0 / values[id.index()],
     };
-    let mut v: Vec<[f64; 4]> = Vec::new();
-    for op in &plan.ops {
-        let lanes: [f64; 4] = match *op {
-            Op::Load(st, at) => {
-                let kind = match st {
-                    State::Q => SymbolKind::Coordinate,
-                    State::U => SymbolKind::Speed,
-                };
-                std::array::from_fn(|k| state(kind, at + k))
-            }
-            Op::LoadConstants(at) => std::array::from_fn(|k| constant(prepared.items[at + k])),
-            Op::Splat(x) => [scalar(x); 4],
-            Op::Gather(l) => l.map(|l| match l {
-                Lane::Val(x) => scalar(x),
-                Lane::Num(r) => r.to_f64(),
-                Lane::Any => 0.0,
-            }),
-            Op::Permute(a, p) => p.map(|i| v[a][i as usize]),
-            Op::Add(a, b) => std::array::from_fn(|k| v[a][k] + v[b][k]),
-            Op::Sub(a, b) => std::array::from_fn(|k| v[a][k] - v[b][k]),
-            Op::Mul(a, b) => std::array::from_fn(|k| v[a][k] * v[b][k]),
-            Op::MulAdd(a, b, c) => std::array::from_fn(|k| v[a][k].mul_add(v[b][k], v[c][k])),
-            Op::Neg(a) => v[a].map(|x| -x),
-        };
-        v.push(lanes);
-    }
-    let mut worst = 0.0f64;
-    for (op, seed) in &plan.stores {
-        for (k, (o, &id)) in seed.outputs.iter().zip(&seed.values).enumerate() {
-            let want = values[id.index()];
-            let expr = match *o {
-                Output::Q(i) => eq.qdot[i],
-                Output::U(i) => eq.udot[i],
+    // Each operation's lanes; a load of the constants array reads `computed` (by operation)
+    // if given.
+    let run = |plan: &Plan, computed: &dyn Fn(usize) -> Option<[f64; 4]>| {
+        let mut v: Vec<[f64; 4]> = Vec::new();
+        for (k, op) in plan.ops.iter().enumerate() {
+            let lanes: [f64; 4] = match *op {
+                Op::Load(st, at) => {
+                    let kind = match st {
+                        State::Q => SymbolKind::Coordinate,
+                        State::U => SymbolKind::Speed,
+                    };
+                    std::array::from_fn(|k| state(kind, at + k))
+                }
+                Op::LoadConstants(at) => computed(k)
+                    .unwrap_or_else(|| std::array::from_fn(|k| constant(prepared.items[at + k]))),
+                Op::Splat(x) => [scalar(x); 4],
+                Op::Gather(l) => l.map(|l| match l {
+                    Lane::Val(x) => scalar(x),
+                    Lane::Num(r) => r.to_f64(),
+                    Lane::Any => 0.0,
+                }),
+                Op::Permute(a, p) => p.map(|i| v[a][i as usize]),
+                Op::Add(a, b) => std::array::from_fn(|k| v[a][k] + v[b][k]),
+                Op::Sub(a, b) => std::array::from_fn(|k| v[a][k] - v[b][k]),
+                Op::Mul(a, b) => std::array::from_fn(|k| v[a][k] * v[b][k]),
+                Op::MulAdd(a, b, c) => std::array::from_fn(|k| v[a][k].mul_add(v[b][k], v[c][k])),
+                Op::Neg(a) => v[a].map(|x| -x),
+                Op::Recip(a) => v[a].map(|x| 1.0 / x),
             };
-            assert_eq!(expr, id, "seed output {o:?}");
-            worst = worst.max((v[*op][k] - want).abs() / want.abs().max(1.0));
+            v.push(lanes);
+        }
+        v
+    };
+    // The constant vectors computed from the parameters hold what the array does, in every
+    // lane anything reads.
+    let (cplan, of_load) = plan_constants(g, &prepared, &plan).expect("constant vectors");
+    let cv = run(&cplan, &|_| None);
+    let live = sink::live_lanes(&plan);
+    for &(load, top) in &of_load {
+        let Op::LoadConstants(at) = plan.ops[load] else {
+            panic!("{load} is not a load of constants");
+        };
+        for j in (0..4).filter(|&j| live[load][j]) {
+            let want = constant(prepared.items[at + j]);
+            let err = (cv[top][j] - want).abs() / want.abs().max(1.0);
+            assert!(err < 1e-14, "constant vector {load}, lane {j}: {err:.1e}");
+        }
+    }
+    let top_of = |k: usize| of_load.iter().find(|(l, _)| *l == k).map(|&(_, t)| cv[t]);
+    let mut worst = 0.0f64;
+    for v in [run(&plan, &|_| None), run(&plan, &top_of)] {
+        for (op, seed) in &plan.stores {
+            for (k, (o, &id)) in seed.outputs.iter().zip(&seed.values).enumerate() {
+                let want = values[id.index()];
+                let expr = match *o {
+                    Output::Q(i) => eq.qdot[i],
+                    Output::U(i) => eq.udot[i],
+                };
+                assert_eq!(expr, id, "seed output {o:?}");
+                worst = worst.max((v[*op][k] - want).abs() / want.abs().max(1.0));
+            }
         }
     }
     (worst, plan.stores.len())
@@ -139,7 +164,8 @@ fn check_plan(model: &Model, mut eq: Equations, seed: u64) -> (f64, usize) {
 /// Every kept seed's lanes hold its outputs: the rigid body keeps all four groups (with
 /// products of inertia, whose accelerations come from the solve, its two kinematic ones),
 /// and the three-body model's vectors agree as well, at several states. Bound 1e-13: the
-/// vector code sums and fuses in its own order, a few roundings of values of order one.
+/// vector code sums and fuses in its own order, a few roundings of values of order one (the
+/// constant vectors, a rounding or two of their own: 1e-14).
 #[test]
 fn the_lanes_compute_the_outputs_they_are_stored_as() {
     for seed in 1..4 {

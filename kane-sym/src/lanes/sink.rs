@@ -1,0 +1,354 @@
+//! Permutations sunk into what they permute. A lane-wise pack read only through permutations
+//! is computed in the order of one of them instead (the permutation goes, the other readers
+//! permute the new pack); a lane-wise pack read through one permutation among other readers
+//! gets a copy computed in that order. The operands are read in the new order: numbers
+//! reordered, broadcasts as they are, permutations composed, an existing permutation reused,
+//! an operand only this pack reads rebuilt the same way. A rewrite is kept where it lowers the
+//! plan's cost, a permutation counting three lane-wise operations: on x86-64 a lane-crossing
+//! shuffle takes the one shuffle port, the rigid body's bottleneck, where the arithmetic has
+//! two, and it sits on a dependency chain. The rigid body's permutations go from 21 to 15
+//! (its third direction-cosine row then reads the Euler-parameter rates' permutations).
+
+use super::{Lane, Op, Plan};
+
+/// Rewrites the plan while that lowers its [`cost`].
+pub(super) fn sink_permutations(plan: &mut Plan) {
+    loop {
+        let now = cost(plan);
+        let facts = Facts::of(plan);
+        let better = (0..plan.ops.len())
+            .flat_map(|k| {
+                let mut c: Vec<Plan> = sunk(plan, &facts, k).into_iter().collect();
+                c.extend(
+                    facts.users[k]
+                        .iter()
+                        .filter_map(|&u| rebuilt_for(plan, &facts, k, u)),
+                );
+                c
+            })
+            .find(|p| cost(p) < now);
+        match better {
+            Some(p) => *plan = p,
+            None => return,
+        }
+    }
+}
+
+/// A permutation counts three lane-wise operations: it takes the one shuffle port, where
+/// the arithmetic shares two, and it lengthens a dependency chain.
+fn cost(plan: &Plan) -> usize {
+    plan.ops
+        .iter()
+        .map(|op| match op {
+            Op::Permute(..) => 3,
+            op if lane_wise(op) => 1,
+            _ => 0,
+        })
+        .sum()
+}
+
+/// Who reads each operation, which are stored, which lanes are live.
+struct Facts {
+    users: Vec<Vec<usize>>,
+    stored: Vec<bool>,
+    live: Vec<[bool; 4]>,
+}
+
+impl Facts {
+    fn of(plan: &Plan) -> Facts {
+        let n = plan.ops.len();
+        let mut users = vec![Vec::new(); n];
+        for (u, op) in plan.ops.iter().enumerate() {
+            for a in operands(op) {
+                if users[a].last() != Some(&u) {
+                    users[a].push(u);
+                }
+            }
+        }
+        let mut stored = vec![false; n];
+        for (s, _) in &plan.stores {
+            stored[*s] = true;
+        }
+        Facts {
+            users,
+            stored,
+            live: live_lanes(plan),
+        }
+    }
+}
+
+/// The operands of an operation.
+fn operands(op: &Op) -> Vec<usize> {
+    match *op {
+        Op::Permute(a, _) | Op::Neg(a) | Op::Recip(a) => vec![a],
+        Op::Add(a, b) | Op::Sub(a, b) | Op::Mul(a, b) => vec![a, b],
+        Op::MulAdd(a, b, c) => vec![a, b, c],
+        Op::Load(..) | Op::LoadConstants(_) | Op::Splat(_) | Op::Gather(_) => Vec::new(),
+    }
+}
+
+/// Lane-wise arithmetic, whose lanes can be computed in any order.
+fn lane_wise(op: &Op) -> bool {
+    matches!(
+        op,
+        Op::Add(..) | Op::Sub(..) | Op::Mul(..) | Op::MulAdd(..) | Op::Neg(_) | Op::Recip(_)
+    )
+}
+
+/// Which lanes of each operation anything reads: the stored ones, and back through the
+/// operations to their operands' lanes.
+pub(super) fn live_lanes(plan: &Plan) -> Vec<[bool; 4]> {
+    let mut live = vec![[false; 4]; plan.ops.len()];
+    for (k, seed) in &plan.stores {
+        for l in live[*k].iter_mut().take(seed.outputs.len()) {
+            *l = true;
+        }
+    }
+    for k in (0..plan.ops.len()).rev() {
+        let l = live[k];
+        match plan.ops[k] {
+            Op::Permute(a, p) => {
+                for i in (0..4).filter(|&i| l[i]) {
+                    live[a][p[i] as usize] = true;
+                }
+            }
+            ref op => {
+                for a in operands(op) {
+                    for i in (0..4).filter(|&i| l[i]) {
+                        live[a][i] = true;
+                    }
+                }
+            }
+        }
+    }
+    live
+}
+
+/// A plan being rewritten: new operations go at the end, each with the position it is to
+/// take (`keys`), and the plan is put back in order at the end.
+struct Rewrite<'f> {
+    plan: Plan,
+    keys: Vec<(usize, usize)>,
+    facts: &'f Facts,
+    at: usize,
+}
+
+impl<'f> Rewrite<'f> {
+    fn new(plan: &Plan, facts: &'f Facts, at: usize) -> Rewrite<'f> {
+        Rewrite {
+            plan: Plan {
+                ops: plan.ops.clone(),
+                holds: plan.holds.clone(),
+                stores: plan.stores.clone(),
+            },
+            keys: (0..plan.ops.len()).map(|i| (i, 0)).collect(),
+            facts,
+            at,
+        }
+    }
+
+    fn push(&mut self, op: Op, holds: [Lane; 4]) -> usize {
+        self.plan.ops.push(op);
+        self.plan.holds.push(holds);
+        self.keys.push((self.at, self.keys.len()));
+        self.plan.ops.len() - 1
+    }
+
+    /// Op `x` with its lanes reordered, lane j of the result lane `p[j]` of `x` where
+    /// `need[j]`, read by `reader`: rebuilt in that order if it is lane-wise, not stored and
+    /// read by `reader` alone, else permuted (numbers reordered, permutations composed).
+    fn permuted(&mut self, x: usize, p: [u8; 4], need: [bool; 4], reader: Option<usize>) -> usize {
+        if (0..4).all(|j| !need[j] || p[j] as usize == j) {
+            return x;
+        }
+        let alone = reader.is_some_and(|r| self.facts.users[x].iter().all(|&u| u == r));
+        match self.plan.ops[x] {
+            Op::Splat(_) => x,
+            Op::Gather(lanes) => {
+                let holds = self.reordered(x, p);
+                self.push(Op::Gather(p.map(|i| lanes[i as usize])), holds)
+            }
+            Op::Permute(s, first) => self.permuted(s, p.map(|i| first[i as usize]), need, None),
+            ref op if lane_wise(op) && !self.facts.stored[x] && alone => self.rebuilt(x, p, need),
+            _ => {
+                // One that exists already, or a new one.
+                let same = |op: &Op| matches!(*op, Op::Permute(y, q) if y == x && (0..4).all(|j| !need[j] || q[j] == p[j]));
+                match self.plan.ops.iter().position(same) {
+                    Some(k) => k,
+                    None => {
+                        let holds = self.reordered(x, p);
+                        self.push(Op::Permute(x, p), holds)
+                    }
+                }
+            }
+        }
+    }
+
+    /// Lane-wise op `x` computed in the order `p`, its operands read in that order.
+    fn rebuilt(&mut self, x: usize, p: [u8; 4], need: [bool; 4]) -> usize {
+        let op = self.plan.ops[x].clone();
+        let mut args = operands(&op);
+        for a in args.iter_mut() {
+            *a = self.permuted(*a, p, need, Some(x));
+        }
+        let op = match op {
+            Op::Add(..) => Op::Add(args[0], args[1]),
+            Op::Sub(..) => Op::Sub(args[0], args[1]),
+            Op::Mul(..) => Op::Mul(args[0], args[1]),
+            Op::MulAdd(..) => Op::MulAdd(args[0], args[1], args[2]),
+            Op::Neg(_) => Op::Neg(args[0]),
+            Op::Recip(_) => Op::Recip(args[0]),
+            _ => unreachable!("a lane-wise operation"),
+        };
+        let holds = self.reordered(x, p);
+        self.push(op, holds)
+    }
+
+    /// What op `x` holds, reordered by `p`.
+    fn reordered(&self, x: usize, p: [u8; 4]) -> [Lane; 4] {
+        let holds = self.plan.holds[x];
+        p.map(|i| holds[i as usize])
+    }
+}
+
+/// The plan with operation `k` computed in the order of its first reader's permutation, if
+/// it is lane-wise, not stored, read only through permutations, and that order keeps every
+/// lane they read (the first reader's dead lanes given to those it leaves out).
+fn sunk(plan: &Plan, facts: &Facts, k: usize) -> Option<Plan> {
+    let live = &facts.live;
+    if !lane_wise(&plan.ops[k]) || facts.stored[k] || facts.users[k].is_empty() {
+        return None;
+    }
+    let mut patterns = Vec::new();
+    for &u in &facts.users[k] {
+        match plan.ops[u] {
+            Op::Permute(_, p) => patterns.push((u, p)),
+            _ => return None,
+        }
+    }
+    let mut read = [false; 4];
+    for &(u, p) in &patterns {
+        for i in (0..4).filter(|&i| live[u][i]) {
+            read[p[i] as usize] = true;
+        }
+    }
+    let (first, mut order) = patterns[0];
+    let mut taken = live[first];
+    for s in (0..4).filter(|&s| read[s]) {
+        if !(0..4).any(|j| taken[j] && order[j] as usize == s) {
+            let free = (0..4).find(|&j| !taken[j])?;
+            order[free] = s as u8;
+            taken[free] = true;
+        }
+    }
+    let need: [bool; 4] = std::array::from_fn(|j| taken[j] && read[order[j] as usize]);
+    let mut w = Rewrite::new(plan, facts, k);
+    let new = w.rebuilt(k, order, need);
+    let mut alias: Vec<usize> = (0..w.plan.ops.len()).collect();
+    for (u, p) in patterns {
+        // Reader u wanted lane p[i] of k: lane j of the new pack, where order[j] = p[i].
+        let mut q = [0u8; 4];
+        for i in 0..4 {
+            q[i] = (0..4)
+                .find(|&j| need[j] && order[j] == p[i])
+                .map_or(i as u8, |j| j as u8);
+        }
+        if (0..4).all(|i| !live[u][i] || q[i] as usize == i) {
+            alias[u] = new;
+        } else {
+            w.plan.ops[u] = Op::Permute(new, q);
+        }
+    }
+    Some(compact(w.plan, &w.keys, &alias))
+}
+
+/// The plan with reader `u` of lane-wise `k`, a permutation of it, replaced by `k` computed in
+/// that order (its operands permuted, or rebuilt in that order where `k` alone reads them).
+fn rebuilt_for(plan: &Plan, facts: &Facts, k: usize, u: usize) -> Option<Plan> {
+    let Op::Permute(_, p) = plan.ops[u] else {
+        return None;
+    };
+    if !lane_wise(&plan.ops[k]) {
+        return None;
+    }
+    let mut w = Rewrite::new(plan, facts, u);
+    let new = w.rebuilt(k, p, facts.live[u]);
+    let mut alias: Vec<usize> = (0..w.plan.ops.len()).collect();
+    alias[u] = new;
+    Some(compact(w.plan, &w.keys, &alias))
+}
+
+/// The plan's operations sorted by `keys` (which respects their operands), readers of an
+/// aliased operation reading its alias, and only what the stores read kept.
+fn compact(plan: Plan, keys: &[(usize, usize)], alias: &[usize]) -> Plan {
+    let n = plan.ops.len();
+    let resolve = |mut x: usize| {
+        while alias[x] != x {
+            x = alias[x];
+        }
+        x
+    };
+    let ops: Vec<Op> = plan.ops.iter().map(|op| remap(op, &resolve)).collect();
+    let stores: Vec<_> = plan
+        .stores
+        .into_iter()
+        .map(|(k, s)| (resolve(k), s))
+        .collect();
+    let mut reached = vec![false; n];
+    let mut stack: Vec<usize> = stores.iter().map(|(k, _)| *k).collect();
+    while let Some(x) = stack.pop() {
+        if !std::mem::replace(&mut reached[x], true) {
+            stack.extend(operands(&ops[x]));
+        }
+    }
+    // In key order, each operation after its operands (a reused one may have come later).
+    let mut by_key: Vec<usize> = (0..n).filter(|&x| reached[x]).collect();
+    by_key.sort_by_key(|&x| keys[x]);
+    let mut order = Vec::with_capacity(by_key.len());
+    let mut placed = vec![false; n];
+    for x in by_key {
+        place(x, &ops, &mut placed, &mut order);
+    }
+    let mut index = vec![usize::MAX; n];
+    for (i, &x) in order.iter().enumerate() {
+        index[x] = i;
+    }
+    let at = |x: usize| {
+        debug_assert!(index[x] != usize::MAX, "an operand is kept");
+        index[x]
+    };
+    let mut out = Plan::default();
+    for &x in &order {
+        let op = remap(&ops[x], &at);
+        debug_assert!(operands(&op).iter().all(|&a| a < out.ops.len()));
+        out.ops.push(op);
+        out.holds.push(plan.holds[x]);
+    }
+    out.stores = stores.into_iter().map(|(k, s)| (at(k), s)).collect();
+    out
+}
+
+/// Puts `x` in `order` after its operands.
+fn place(x: usize, ops: &[Op], placed: &mut [bool], order: &mut Vec<usize>) {
+    if std::mem::replace(&mut placed[x], true) {
+        return;
+    }
+    for a in operands(&ops[x]) {
+        place(a, ops, placed, order);
+    }
+    order.push(x);
+}
+
+/// `op` with its operands mapped by `f`.
+fn remap(op: &Op, f: &impl Fn(usize) -> usize) -> Op {
+    match *op {
+        Op::Permute(a, p) => Op::Permute(f(a), p),
+        Op::Neg(a) => Op::Neg(f(a)),
+        Op::Recip(a) => Op::Recip(f(a)),
+        Op::Add(a, b) => Op::Add(f(a), f(b)),
+        Op::Sub(a, b) => Op::Sub(f(a), f(b)),
+        Op::Mul(a, b) => Op::Mul(f(a), f(b)),
+        Op::MulAdd(a, b, c) => Op::MulAdd(f(a), f(b), f(c)),
+        ref other => other.clone(),
+    }
+}
