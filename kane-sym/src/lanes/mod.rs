@@ -196,20 +196,7 @@ pub fn plan_constants(
     plan: &Plan,
 ) -> Option<(Plan, Vec<(usize, usize)>)> {
     let live = sink::live_lanes(plan);
-    let mut p = Planner {
-        g,
-        prepared,
-        nq: 0,
-        nu: 0,
-        plan: Plan::default(),
-        memo: HashMap::new(),
-        group_of: HashMap::new(),
-        wanted: Vec::new(),
-        active: Default::default(),
-        budget: usize::MAX,
-        holders: HashMap::new(),
-        plain: true,
-    };
+    let mut p = Planner::new(g, prepared, [0, 0], HashMap::new(), true);
     let mut tops = Vec::new();
     for (k, op) in plan.ops.iter().enumerate() {
         let Op::LoadConstants(at) = *op else {
@@ -274,20 +261,7 @@ fn plan_with<'a>(
     seeds: &[Seed],
     group_of: HashMap<Id, Vec<Id>>,
 ) -> Planner<'a> {
-    let mut p = Planner {
-        g,
-        prepared,
-        nq,
-        nu,
-        plan: Plan::default(),
-        memo: HashMap::new(),
-        group_of,
-        wanted: Vec::new(),
-        active: Default::default(),
-        budget: usize::MAX,
-        holders: HashMap::new(),
-        plain: false,
-    };
+    let mut p = Planner::new(g, prepared, [nq, nu], group_of, false);
     for seed in seeds {
         let mark = (p.plan.ops.len(), p.memo.clone());
         let mut lanes = [Lane::Any; 4];
@@ -322,7 +296,30 @@ fn op_cost(op: &Op) -> usize {
     }
 }
 
-impl Planner<'_> {
+impl<'a> Planner<'a> {
+    fn new(
+        g: &'a Graph,
+        prepared: &'a Prepared,
+        [nq, nu]: [usize; 2],
+        group_of: HashMap<Id, Vec<Id>>,
+        plain: bool,
+    ) -> Planner<'a> {
+        Planner {
+            g,
+            prepared,
+            nq,
+            nu,
+            plan: Plan::default(),
+            memo: HashMap::new(),
+            group_of,
+            wanted: Vec::new(),
+            active: Default::default(),
+            budget: usize::MAX,
+            holders: HashMap::new(),
+            plain,
+        }
+    }
+
     fn lane_of(&self, id: Id) -> Lane {
         match self.g.node(id) {
             Node::Num(r) => Lane::Num(*r),
