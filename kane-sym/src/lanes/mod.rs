@@ -176,14 +176,19 @@ struct Planner<'a> {
 /// Plans the seeds' vectors over the prepared evaluation of the graph (`nq` coordinates, `nu`
 /// speeds): each seed is kept if its vector operations are fewer than the scalar operations
 /// of its outputs.
-pub fn plan(g: &Graph, prepared: &Prepared, [nq, nu]: [usize; 2], seeds: &[Seed]) -> Plan {
-    // A first pass finds which computed values are packed together; the second builds each
-    // such group once, in one pack.
-    let first = plan_with(g, prepared, [nq, nu], seeds, HashMap::new());
-    let group_of = groups(first.wanted);
-    let mut plan = plan_with(g, prepared, [nq, nu], seeds, group_of).plan;
+pub fn plan(g: &Graph, prepared: &Prepared, dims: [usize; 2], seeds: &[Seed]) -> Plan {
+    let mut plan = unsunk(g, prepared, dims, seeds);
     sink::sink_permutations(&mut plan);
     plan
+}
+
+/// The plan before its permutations are sunk.
+fn unsunk(g: &Graph, prepared: &Prepared, dims: [usize; 2], seeds: &[Seed]) -> Plan {
+    // A first pass finds which computed values are packed together; the second builds each
+    // such group once, in one pack.
+    let first = plan_with(g, prepared, dims, seeds, HashMap::new());
+    let group_of = groups(first.wanted);
+    plan_with(g, prepared, dims, seeds, group_of).plan
 }
 
 /// The constant vectors `plan` loads from the constants array, computed from the parameters

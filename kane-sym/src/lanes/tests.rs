@@ -180,3 +180,48 @@ fn the_lanes_compute_the_outputs_they_are_stored_as() {
         }
     }
 }
+
+/// The rigid body's plan: its permutations sunk, 15 of them (21 before the sinking; the
+/// third direction-cosine row then reads the Euler-parameter rates' permutations), and no
+/// permutation that only broadcasts a coordinate (a load does that). A regression bound: every
+/// lane-crossing shuffle takes the one shuffle port, the rigid body's bottleneck.
+#[test]
+fn the_rigid_body_plan_permutes_little() {
+    let m = rigid_body(false);
+    let mut eq = derive(&m).unwrap();
+    let mut roots = eq.qdot.clone();
+    roots.extend(&eq.udot);
+    let prepared = Prepared::new(&mut eq.graph, &roots);
+    let seeds = crate::codegen::seeds(&m, &eq);
+    let plan = plan(&eq.graph, &prepared, [7, 6], &seeds);
+    let live = sink::live_lanes(&plan);
+    let permutes: Vec<(usize, [u8; 4])> = plan
+        .ops
+        .iter()
+        .enumerate()
+        .filter_map(|(k, op)| match *op {
+            Op::Permute(_, p) => Some((k, p)),
+            _ => None,
+        })
+        .collect();
+    assert!(permutes.len() <= 15, "{} permutations", permutes.len());
+    for (k, p) in permutes {
+        let used: Vec<u8> = (0..4).filter(|&j| live[k][j]).map(|j| p[j]).collect();
+        let Op::Permute(src, _) = plan.ops[k] else {
+            unreachable!()
+        };
+        let broadcast =
+            matches!(plan.ops[src], Op::Load(..)) && used.windows(2).all(|w| w[0] == w[1]);
+        assert!(
+            !broadcast,
+            "permutation {k} broadcasts one loaded value: {p:?}"
+        );
+    }
+    // Without the sinking, the same plan has more.
+    let before = unsunk(&eq.graph, &prepared, [7, 6], &seeds)
+        .ops
+        .iter()
+        .filter(|op| matches!(op, Op::Permute(..)))
+        .count();
+    assert!(before > 15, "{before} permutations before sinking");
+}
