@@ -657,16 +657,30 @@ impl<'a> Planner<'a> {
             }
         }
         let columns = self.align(&lanes, items);
-        // Columns with equal coefficient vectors are added first and scaled once.
-        let mut groups: Vec<([Lane; 4], Vec<Lanes>)> = Vec::new();
+        // Columns with equal coefficient vectors are added first and scaled once, and so are
+        // columns with opposite ones, subtracted: `a c - b c` is `(a - b) c`, one
+        // multiplication fewer (the cross products' `e2 v3 - e3 v2` lane by lane).
+        let mut groups: Vec<([Lane; 4], Vec<(Lanes, bool)>)> = Vec::new();
         for (col, coef) in columns {
             let coef = coef.map(|c| c.map_or(Lane::Any, Lane::Num));
-            match groups.iter_mut().find(|(c, _)| same_coefficients(c, &coef)) {
-                Some((c, cols)) => {
+            let opposite = coef.map(|l| match l {
+                Lane::Num(r) => Lane::Num(r.neg()),
+                other => other,
+            });
+            let group = groups.iter_mut().find_map(|(c, cols)| {
+                if same_coefficients(c, &coef) {
                     merge_any(c, &coef);
-                    cols.push(col)
+                    Some((cols, false))
+                } else if same_coefficients(c, &opposite) {
+                    merge_any(c, &opposite);
+                    Some((cols, true))
+                } else {
+                    None
                 }
-                None => groups.push((coef, vec![col])),
+            });
+            match group {
+                Some((cols, negated)) => cols.push((col, negated)),
+                None => groups.push((coef, vec![(col, false)])),
             }
         }
         let nonzero = constant
@@ -674,10 +688,14 @@ impl<'a> Planner<'a> {
             .any(|l| matches!(l, Lane::Num(r) if !r.is_zero()));
         let mut acc = nonzero.then(|| self.build(constant));
         for (coef, cols) in groups {
-            let mut s = self.build(cols[0]);
-            for col in &cols[1..] {
-                let c = self.build(*col);
-                s = self.fresh(Op::Add(s, c));
+            let mut s = self.build(cols[0].0);
+            for &(col, negated) in &cols[1..] {
+                let c = self.build(col);
+                s = self.fresh(if negated {
+                    Op::Sub(s, c)
+                } else {
+                    Op::Add(s, c)
+                });
             }
             let one = Rational::integer(1);
             let all = |v: Rational| {

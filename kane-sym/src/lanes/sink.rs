@@ -241,7 +241,12 @@ fn sunk(plan: &Plan, facts: &Facts, k: usize) -> Option<Plan> {
             taken[free] = true;
         }
     }
-    let need: [bool; 4] = std::array::from_fn(|j| taken[j] && read[order[j] as usize]);
+    // Each lane of k that is read, once: a lane the order repeats need not be right twice.
+    let mut need = [false; 4];
+    for j in 0..4 {
+        need[j] =
+            taken[j] && read[order[j] as usize] && !(0..j).any(|i| need[i] && order[i] == order[j]);
+    }
     let mut w = Rewrite::new(plan, facts, k);
     let new = w.rebuilt(k, order, need);
     let mut alias: Vec<usize> = (0..w.plan.ops.len()).collect();
