@@ -47,6 +47,9 @@ pub enum Lane {
 /// The four lanes of a pack.
 pub type Lanes = [Lane; 4];
 
+/// A column of a sum's terms, and whether it is subtracted from the columns before it.
+type Column = (Lanes, bool);
+
 /// Which state vector a load reads.
 #[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
 pub enum State {
@@ -660,7 +663,7 @@ impl<'a> Planner<'a> {
         // Columns with equal coefficient vectors are added first and scaled once, and so are
         // columns with opposite ones, subtracted: `a c - b c` is `(a - b) c`, one
         // multiplication fewer (the cross products' `e2 v3 - e3 v2` lane by lane).
-        let mut groups: Vec<([Lane; 4], Vec<(Lanes, bool)>)> = Vec::new();
+        let mut groups: Vec<(Lanes, Vec<Column>)> = Vec::new();
         for (col, coef) in columns {
             let coef = coef.map(|c| c.map_or(Lane::Any, Lane::Num));
             let opposite = coef.map(|l| match l {
