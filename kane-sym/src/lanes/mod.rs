@@ -659,7 +659,8 @@ impl<'a> Planner<'a> {
                 },
             }
         }
-        let columns = self.align(&lanes, items);
+        let mut columns = self.align(&lanes, items);
+        self.opposite_signs_apart(&mut columns);
         // Columns with equal coefficient vectors are added first and scaled once, and so are
         // columns with opposite ones, subtracted: `a c - b c` is `(a - b) c`, one
         // multiplication fewer (the cross products' `e2 v3 - e3 v2` lane by lane).
@@ -721,6 +722,53 @@ impl<'a> Planner<'a> {
         }
         let k = acc.unwrap_or_else(|| self.build([Lane::Num(Rational::integer(0)); 4]));
         self.name(k, lanes)
+    }
+
+    /// Two columns whose terms have opposite coefficients lane by lane (a cross product's
+    /// `e2 v3 - e3 v2`) trade terms so that each column's coefficients agree: the columns are
+    /// then subtracted, `(a - b) c`, and with unit coefficients not scaled at all. Not where a
+    /// column's lanes share a factor (a broadcast, which the trade would break).
+    fn opposite_signs_apart(&self, columns: &mut [(Lanes, [Option<Rational>; 4])]) {
+        for i in 0..columns.len() {
+            for j in i + 1..columns.len() {
+                if self.shares_factor(&columns[i].0) || self.shares_factor(&columns[j].0) {
+                    continue;
+                }
+                let opposite = |k: usize, a: &[Option<Rational>; 4], b: &[Option<Rational>; 4]| matches!((a[k], b[k]), (Some(x), Some(y)) if !x.is_zero() && x == y.neg());
+                let (ci, cj) = (columns[i].1, columns[j].1);
+                let Some(first) = (0..4).find(|&k| opposite(k, &ci, &cj)) else {
+                    continue;
+                };
+                for k in (first + 1..4).filter(|&k| opposite(k, &ci, &cj)) {
+                    if ci[k] != ci[first] && cj[k] == ci[first] {
+                        let (a, b) = (columns[i], columns[j]);
+                        columns[i].0[k] = b.0[k];
+                        columns[i].1[k] = b.1[k];
+                        columns[j].0[k] = a.0[k];
+                        columns[j].1[k] = a.1[k];
+                    }
+                }
+            }
+        }
+    }
+
+    /// Whether every item of a column has one factor in common (or is one value).
+    fn shares_factor(&self, col: &Lanes) -> bool {
+        let mut common: Option<Vec<Id>> = None;
+        for l in col {
+            let Lane::Val(x) = *l else {
+                continue;
+            };
+            let factors: Vec<Id> = match (x, self.shape(x)) {
+                (_, Shape::Prod(f)) => f.iter().map(|&(b, _)| b).collect(),
+                (Operand::Node(id), _) | (Operand::Recip(id), _) => vec![id],
+            };
+            common = Some(match common {
+                None => factors,
+                Some(c) => c.into_iter().filter(|f| factors.contains(f)).collect(),
+            });
+        }
+        common.is_some_and(|c| !c.is_empty())
     }
 
     /// A new operation on earlier ones; what its lanes hold is named by [`Planner::name`].

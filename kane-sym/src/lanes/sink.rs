@@ -24,6 +24,7 @@ pub(super) fn sink_permutations(plan: &mut Plan) {
                         .iter()
                         .filter_map(|&u| rebuilt_for(plan, &facts, k, u)),
                 );
+                c.extend(commuted(plan, &facts, k));
                 c
             })
             .find(|p| cost(p) < now);
@@ -88,7 +89,7 @@ fn operands(op: &Op) -> Vec<usize> {
 }
 
 /// Lane-wise arithmetic, whose lanes can be computed in any order.
-fn lane_wise(op: &Op) -> bool {
+pub(super) fn lane_wise(op: &Op) -> bool {
     matches!(
         op,
         Op::Add(..) | Op::Sub(..) | Op::Mul(..) | Op::MulAdd(..) | Op::Neg(_) | Op::Recip(_)
@@ -281,6 +282,54 @@ fn rebuilt_for(plan: &Plan, facts: &Facts, k: usize, u: usize) -> Option<Plan> {
     let mut alias: Vec<usize> = (0..w.plan.ops.len()).collect();
     alias[u] = new;
     Some(compact(w.plan, &w.keys, &alias))
+}
+
+/// The plan with product `m`'s factors traded lane by lane (`a b = b a` in each lane, exactly)
+/// so that both are packs the plan already holds, if some such trade exists: its own factors,
+/// permutations built for it alone, then go.
+fn commuted(plan: &Plan, facts: &Facts, m: usize) -> Option<Plan> {
+    let (a, b) = match plan.ops[m] {
+        Op::Mul(a, b) | Op::MulAdd(a, b, _) => (a, b),
+        _ => return None,
+    };
+    let live = facts.live[m];
+    let (ha, hb) = (plan.holds[a], plan.holds[b]);
+    if (0..4).any(|k| live[k] && (ha[k] == Lane::Any || hb[k] == Lane::Any)) {
+        return None;
+    }
+    // An operation holding `lanes` in every live lane, in place.
+    let holding = |lanes: &[Lane; 4]| {
+        (0..plan.ops.len())
+            .filter(|&x| x != m)
+            .find(|&x| (0..4).all(|k| !live[k] || plan.holds[x][k] == lanes[k]))
+    };
+    for swap in 1..16u8 {
+        if (0..4).any(|k| swap & (1 << k) != 0 && !live[k]) {
+            continue;
+        }
+        let mut fa = ha;
+        let mut fb = hb;
+        for k in (0..4).filter(|&k| swap & (1 << k) != 0) {
+            fa[k] = hb[k];
+            fb[k] = ha[k];
+        }
+        let (Some(x), Some(y)) = (holding(&fa), holding(&fb)) else {
+            continue;
+        };
+        let mut out = Plan {
+            ops: plan.ops.clone(),
+            holds: plan.holds.clone(),
+            stores: plan.stores.clone(),
+        };
+        out.ops[m] = match plan.ops[m] {
+            Op::MulAdd(_, _, c) => Op::MulAdd(x, y, c),
+            _ => Op::Mul(x, y),
+        };
+        let keys: Vec<(usize, usize)> = (0..out.ops.len()).map(|i| (i, 0)).collect();
+        let alias: Vec<usize> = (0..out.ops.len()).collect();
+        return Some(compact(out, &keys, &alias));
+    }
+    None
 }
 
 /// The plan's operations sorted by `keys` (which respects their operands), readers of an

@@ -181,10 +181,12 @@ fn the_lanes_compute_the_outputs_they_are_stored_as() {
     }
 }
 
-/// The rigid body's plan: its permutations sunk, 15 of them (21 before the sinking; the
-/// third direction-cosine row then reads the Euler-parameter rates' permutations), and no
-/// permutation that only broadcasts a coordinate (a load does that). A regression bound: every
-/// lane-crossing shuffle takes the one shuffle port, the rigid body's bottleneck.
+/// The rigid body's plan: 16 permutations (more before the sinking) and 41 lane-wise
+/// operations, the cross products' opposite terms subtracted before they are scaled and the
+/// gyroscopic product's factors traded lane by lane to reuse the packs of angular velocity the
+/// other cross products read; no permutation that only broadcasts a coordinate (a load does
+/// that). A regression bound: the multiply-adds' two ports and the one shuffle port are the
+/// rigid body's bottleneck.
 #[test]
 fn the_rigid_body_plan_permutes_little() {
     let m = rigid_body(false);
@@ -204,7 +206,12 @@ fn the_rigid_body_plan_permutes_little() {
             _ => None,
         })
         .collect();
-    assert!(permutes.len() <= 15, "{} permutations", permutes.len());
+    let arithmetic = plan.ops.iter().filter(|op| sink::lane_wise(op)).count();
+    assert!(
+        permutes.len() <= 16 && arithmetic <= 41,
+        "{} permutations, {arithmetic} lane-wise operations",
+        permutes.len()
+    );
     for (k, p) in permutes {
         let used: Vec<u8> = (0..4).filter(|&j| live[k][j]).map(|j| p[j]).collect();
         let Op::Permute(src, _) = plan.ops[k] else {
@@ -223,5 +230,5 @@ fn the_rigid_body_plan_permutes_little() {
         .iter()
         .filter(|op| matches!(op, Op::Permute(..)))
         .count();
-    assert!(before > 15, "{before} permutations before sinking");
+    assert!(before > 16, "{before} permutations before sinking");
 }
