@@ -25,6 +25,7 @@ pub(super) fn sink_permutations(plan: &mut Plan) {
                         .filter_map(|&u| rebuilt_for(plan, &facts, k, u)),
                 );
                 c.extend(commuted(plan, &facts, k));
+                c.extend(ORDERS.iter().filter_map(|&o| reordered(plan, &facts, k, o)));
                 c
             })
             .find(|p| cost(p) < now);
@@ -264,6 +265,72 @@ fn sunk(plan: &Plan, facts: &Facts, k: usize) -> Option<Plan> {
         } else {
             w.plan.ops[u] = Op::Permute(new, q);
         }
+    }
+    Some(compact(w.plan, &w.keys, &alias))
+}
+
+/// The 23 orders of four lanes other than their own.
+const ORDERS: [[u8; 4]; 23] = {
+    let mut out = [[0u8; 4]; 23];
+    let mut n = 0;
+    let mut code = 0;
+    while code < 256 {
+        let o = [code & 3, (code >> 2) & 3, (code >> 4) & 3, (code >> 6) & 3];
+        let distinct = o[0] != o[1]
+            && o[0] != o[2]
+            && o[0] != o[3]
+            && o[1] != o[2]
+            && o[1] != o[3]
+            && o[2] != o[3];
+        if distinct && code != 0b11_10_01_00 {
+            out[n] = [o[0] as u8, o[1] as u8, o[2] as u8, o[3] as u8];
+            n += 1;
+        }
+        code += 1;
+    }
+    out
+};
+
+/// The plan with lane-wise `k` computed in the lane order `order` (lane j lane `order[j]` of
+/// `k`), not stored: its operands read in that order, its permuting readers re-expressed, the
+/// others reading one permutation back. Worth it where the operands come in that order for
+/// free (the third direction-cosine row from the Euler-parameter rates' permutations).
+fn reordered(plan: &Plan, facts: &Facts, k: usize, order: [u8; 4]) -> Option<Plan> {
+    if !lane_wise(&plan.ops[k]) || facts.stored[k] || facts.users[k].is_empty() {
+        return None;
+    }
+    let live = facts.live[k];
+    let need = order.map(|s| live[s as usize]);
+    let mut inverse = [0u8; 4];
+    for (j, &s) in order.iter().enumerate() {
+        inverse[s as usize] = j as u8;
+    }
+    let mut w = Rewrite::new(plan, facts, k);
+    let new = w.rebuilt(k, order, need);
+    let mut alias: Vec<usize> = (0..w.plan.ops.len()).collect();
+    let mut back = None;
+    for &u in &facts.users[k] {
+        match plan.ops[u] {
+            Op::Permute(_, p) => {
+                let q = p.map(|i| inverse[i as usize]);
+                if (0..4).all(|i| !facts.live[u][i] || q[i] as usize == i) {
+                    alias[u] = new;
+                } else {
+                    w.plan.ops[u] = Op::Permute(new, q);
+                }
+            }
+            ref op => {
+                let b = *back.get_or_insert_with(|| {
+                    let holds = plan.holds[k];
+                    w.push(Op::Permute(new, inverse), holds)
+                });
+                w.plan.ops[u] = remap(op, &|x| if x == k { b } else { x });
+            }
+        }
+    }
+    alias.resize(w.plan.ops.len(), 0);
+    for (i, a) in alias.iter_mut().enumerate().skip(plan.ops.len()) {
+        *a = i;
     }
     Some(compact(w.plan, &w.keys, &alias))
 }

@@ -181,10 +181,11 @@ fn the_lanes_compute_the_outputs_they_are_stored_as() {
     }
 }
 
-/// The rigid body's plan: 16 permutations (more before the sinking) and 41 lane-wise
-/// operations, the cross products' opposite terms subtracted before they are scaled and the
+/// The rigid body's plan: 14 permutations (more before the sinking) and 39 lane-wise
+/// operations, the cross products' opposite terms subtracted before they are scaled, the
 /// gyroscopic product's factors traded lane by lane to reuse the packs of angular velocity the
-/// other cross products read; no permutation that only broadcasts a coordinate (a load does
+/// other cross products read, the third direction-cosine row computed in the lane order that
+/// reads the Euler-parameter rates' permutations; no permutation that only broadcasts a coordinate (a load does
 /// that). A regression bound: the multiply-adds' two ports and the one shuffle port are the
 /// rigid body's bottleneck.
 #[test]
@@ -208,7 +209,7 @@ fn the_rigid_body_plan_permutes_little() {
         .collect();
     let arithmetic = plan.ops.iter().filter(|op| sink::lane_wise(op)).count();
     assert!(
-        permutes.len() <= 16 && arithmetic <= 41,
+        permutes.len() <= 14 && arithmetic <= 39,
         "{} permutations, {arithmetic} lane-wise operations",
         permutes.len()
     );
@@ -230,5 +231,5 @@ fn the_rigid_body_plan_permutes_little() {
         .iter()
         .filter(|op| matches!(op, Op::Permute(..)))
         .count();
-    assert!(before > 16, "{before} permutations before sinking");
+    assert!(before > 14, "{before} permutations before sinking");
 }
