@@ -848,6 +848,7 @@ pub fn derive(model: &Model) -> Result<Equations, DerivationError> {
         spring_energy,
     };
     crate::factor::factor_equations(&mut eq);
+    crate::distribute::distribute_pivots(&mut eq);
     Ok(eq)
 }
 

@@ -5,8 +5,9 @@
 //! 2. [`model::declare`]: meaning for each construct (reference, root, body, joint);
 //! 3. [`model::analyse`]: names resolved, the body tree checked, errors collected ([`ctxt`]);
 //! 4. [`kane`]: Kane's equations on the expression graph ([`expr`], [`frames`], [`solve`]),
-//!    their sums' common factors pulled out ([`factor`]), then [`jacobian`]: their Jacobian on
-//!    the same graph;
+//!    their sums' common factors pulled out ([`factor`]), the accelerations' parameter-only
+//!    pivots distributed where a factor cancels ([`distribute`]), then [`jacobian`]: their
+//!    Jacobian on the same graph;
 //! 5. [`codegen`]: straight-line Rust through `quote`, the parameter-only values computed once
 //!    per model ([`prepare`]), a floating root's rates in four-lane vectors ([`lanes`]).
 //!
@@ -16,6 +17,7 @@
 
 pub mod codegen;
 pub mod ctxt;
+pub mod distribute;
 mod expand;
 pub mod expr;
 pub mod factor;

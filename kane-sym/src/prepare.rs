@@ -48,7 +48,7 @@ pub struct Reach {
 }
 
 /// For each node, whether it depends on parameters and numbers only.
-fn parameter_only(g: &Graph, only: &mut Vec<bool>) {
+pub(crate) fn parameter_only(g: &Graph, only: &mut Vec<bool>) {
     for i in only.len()..g.len() {
         let id = Id::from_index(i);
         let value = match g.node(id) {

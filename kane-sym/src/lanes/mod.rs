@@ -691,7 +691,22 @@ impl<'a> Planner<'a> {
             .iter()
             .any(|l| matches!(l, Lane::Num(r) if !r.is_zero()));
         let mut acc = nonzero.then(|| self.build(constant));
-        for (coef, cols) in groups {
+        for (mut coef, mut cols) in groups {
+            // A group scaled by -1 with a subtracted column, first in the sum, is the
+            // subtraction the other way round (no negation).
+            let minus_one = coef
+                .iter()
+                .all(|l| matches!(l, Lane::Any) || *l == Lane::Num(Rational::MINUS_ONE));
+            if acc.is_none() && minus_one && cols.iter().any(|&(_, negated)| negated) {
+                for c in cols.iter_mut() {
+                    c.1 = !c.1;
+                }
+                cols.sort_by_key(|&(_, negated)| negated);
+                coef = coef.map(|l| match l {
+                    Lane::Num(r) => Lane::Num(r.neg()),
+                    other => other,
+                });
+            }
             let mut s = self.build(cols[0].0);
             for &(col, negated) in &cols[1..] {
                 let c = self.build(col);

@@ -25,7 +25,11 @@ pub(super) fn sink_permutations(plan: &mut Plan) {
                         .filter_map(|&u| rebuilt_for(plan, &facts, k, u)),
                 );
                 c.extend(commuted(plan, &facts, k));
-                c.extend(ORDERS.iter().filter_map(|&o| reordered(plan, &facts, k, o)));
+                c.extend(
+                    orders_worth_trying(plan, &facts, k)
+                        .into_iter()
+                        .filter_map(|o| reordered(plan, &facts, k, o)),
+                );
                 c
             })
             .find(|p| cost(p) < now);
@@ -269,27 +273,67 @@ fn sunk(plan: &Plan, facts: &Facts, k: usize) -> Option<Plan> {
     Some(compact(w.plan, &w.keys, &alias))
 }
 
-/// The 23 orders of four lanes other than their own.
-const ORDERS: [[u8; 4]; 23] = {
-    let mut out = [[0u8; 4]; 23];
-    let mut n = 0;
-    let mut code = 0;
-    while code < 256 {
-        let o = [code & 3, (code >> 2) & 3, (code >> 4) & 3, (code >> 6) & 3];
-        let distinct = o[0] != o[1]
-            && o[0] != o[2]
-            && o[0] != o[3]
-            && o[1] != o[2]
-            && o[1] != o[3]
-            && o[2] != o[3];
-        if distinct && code != 0b11_10_01_00 {
-            out[n] = [o[0] as u8, o[1] as u8, o[2] as u8, o[3] as u8];
-            n += 1;
+/// The lane orders of lane-wise `k` that could save a permutation: one in which a permuting
+/// reader reads it in place, and one in which a permutation among its operands (through the
+/// operands only it reads) is one the plan already has, or none.
+fn orders_worth_trying(plan: &Plan, facts: &Facts, k: usize) -> Vec<[u8; 4]> {
+    let mut partial: Vec<[Option<u8>; 4]> = Vec::new();
+    for &u in &facts.users[k] {
+        if let Op::Permute(_, p) = plan.ops[u] {
+            partial.push(std::array::from_fn(|j| facts.live[u][j].then_some(p[j])));
         }
-        code += 1;
+    }
+    let mut leaves = Vec::new();
+    permutation_leaves(plan, facts, k, &mut leaves);
+    for (src, p) in leaves {
+        let existing = plan.ops.iter().filter_map(|op| match *op {
+            Op::Permute(s, r) if s == src && r != p => Some(r),
+            _ => None,
+        });
+        for r in existing.chain([[0, 1, 2, 3]]) {
+            // Lane j of the new order is lane i of k, where the leaf's lane i is r[j].
+            partial.push(std::array::from_fn(|j| {
+                (0..4u8).find(|&i| facts.live[k][i as usize] && p[i as usize] == r[j])
+            }));
+        }
+    }
+    let mut out: Vec<[u8; 4]> = Vec::new();
+    for map in partial {
+        if let Some(order) = completed(map) {
+            if order != [0, 1, 2, 3] && !out.contains(&order) {
+                out.push(order);
+            }
+        }
     }
     out
-};
+}
+
+/// The permutations `(source, pattern)` among the operands of `x`, through operands that
+/// only it reads (those a rebuild in another order rebuilds too).
+fn permutation_leaves(plan: &Plan, facts: &Facts, x: usize, out: &mut Vec<(usize, [u8; 4])>) {
+    for a in operands(&plan.ops[x]) {
+        match plan.ops[a] {
+            Op::Permute(src, p) => out.push((src, p)),
+            ref op if lane_wise(op) && !facts.stored[a] && facts.users[a] == [x] => {
+                permutation_leaves(plan, facts, a, out)
+            }
+            _ => {}
+        }
+    }
+}
+
+/// A lane order from a partial one (lane j from lane `map[j]`), if that is one to one: the
+/// lanes it leaves out in order.
+fn completed(map: [Option<u8>; 4]) -> Option<[u8; 4]> {
+    let mut used = [false; 4];
+    for i in map.iter().flatten() {
+        if std::mem::replace(&mut used[*i as usize], true) {
+            return None;
+        }
+    }
+    let mut free = (0..4u8).filter(|&i| !used[i as usize]);
+    Some(map.map(|m| m.unwrap_or_else(|| free.next().expect("four lanes"))))
+}
 
 /// The plan with lane-wise `k` computed in the lane order `order` (lane j lane `order[j]` of
 /// `k`), not stored: its operands read in that order, its permuting readers re-expressed, the

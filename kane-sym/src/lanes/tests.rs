@@ -181,7 +181,7 @@ fn the_lanes_compute_the_outputs_they_are_stored_as() {
     }
 }
 
-/// The rigid body's plan: 14 permutations (more before the sinking) and 39 lane-wise
+/// The rigid body's plan: 15 permutations (more before the sinking) and 38 lane-wise
 /// operations, the cross products' opposite terms subtracted before they are scaled, the
 /// gyroscopic product's factors traded lane by lane to reuse the packs of angular velocity the
 /// other cross products read, the third direction-cosine row computed in the lane order that
@@ -209,7 +209,7 @@ fn the_rigid_body_plan_permutes_little() {
         .collect();
     let arithmetic = plan.ops.iter().filter(|op| sink::lane_wise(op)).count();
     assert!(
-        permutes.len() <= 14 && arithmetic <= 39,
+        permutes.len() <= 15 && arithmetic <= 38,
         "{} permutations, {arithmetic} lane-wise operations",
         permutes.len()
     );
@@ -231,5 +231,5 @@ fn the_rigid_body_plan_permutes_little() {
         .iter()
         .filter(|op| matches!(op, Op::Permute(..)))
         .count();
-    assert!(before > 14, "{before} permutations before sinking");
+    assert!(before > 15, "{before} permutations before sinking");
 }
