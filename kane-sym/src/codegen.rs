@@ -676,12 +676,23 @@ impl Emit<'_> {
         let k = self.prepared.items.len();
         let g = &self.eq.graph;
         let plan = lanes::plan(g, self.prepared, [nq, nu], &seeds(self.model, self.eq));
-        let computed = lanes::plan_constants(g, self.prepared, &plan)
-            .map(|(plan, of_load)| ConstantVectors { plan, of_load });
+        let computed =
+            lanes::plan_constants(g, self.prepared, &plan).map(|(constants, of_load)| {
+                ConstantVectors {
+                    plan: constants,
+                    of_load,
+                    divisions: lanes::divisions(g, &plan),
+                }
+            });
         let mut roots: Vec<Id> = self.scalar_outputs(&plan).map(|(_, x)| x).collect();
         roots.extend(kinematics_roots(self.eq));
         let mut scalars = plan.scalars();
         scalars.extend(computed.iter().flat_map(|c| c.plan.scalars()));
+        scalars.extend(
+            computed
+                .iter()
+                .flat_map(|c| c.divisions.iter().map(|&(_, _, p)| Operand::Node(p))),
+        );
         roots.extend(scalars.iter().map(|x| match *x {
             Operand::Node(id) | Operand::Recip(id) => id,
         }));
@@ -705,14 +716,19 @@ impl Emit<'_> {
         });
         let kin = self.kinematics_array(&code);
         let after = code.statements(&|id| self.depends[id.index()], &|s| self.bind_loads(s));
-        let vectors_after = vector_lets(&code, &plan, &|k| op_depends[k], vector_ident, None);
+        let vectors_after =
+            |computed| vector_lets(&code, &plan, &|k| op_depends[k], vector_ident, computed);
+        let (prepared_after, plain_after) = (
+            vectors_after(None),
+            computed.as_ref().map(|c| vectors_after(Some(c))),
+        );
         let loads_ty = self.loads_type();
         let outputs = |into: bool| self.output_tokens(&code, &plan, into);
         let (into_outputs, pair_outputs) = (outputs(true), outputs(false));
         let ns = nq + nu;
         // One evaluation, emitted into each function (each stores its own way; `derivatives`
         // computes its constant vectors from the parameters).
-        let body = |vectors_before: TokenStream| {
+        let body = |vectors_before: TokenStream, vectors_after: TokenStream| {
             quote! {
                 #before
                 #vectors_before
@@ -736,9 +752,9 @@ impl Emit<'_> {
         };
         // Loaded from the constants array, the constant vectors of an inlined `constants()`
         // come through memory in other groupings than it stores them (a stall on every load).
-        let plain = plain_vectors.map(|vectors| {
+        let plain = plain_vectors.zip(plain_after).map(|(vectors, after)| {
             let constants = self.bind_constants();
-            let evaluation = pair(body(vectors));
+            let evaluation = pair(body(vectors, after));
             quote! {
                 #[inline]
                 fn derivatives<F>(&self, q: &#rt::nalgebra::SVector<f64, #nq>, u: &#rt::nalgebra::SVector<f64, #nu>, loads: F)
@@ -751,7 +767,10 @@ impl Emit<'_> {
                 }
             }
         });
-        let (body, prepared_pair) = (body(prepared_vectors.clone()), pair(body(prepared_vectors)));
+        let (body, prepared_pair) = (
+            body(prepared_vectors.clone(), prepared_after.clone()),
+            pair(body(prepared_vectors, prepared_after)),
+        );
         quote! {
             #plain
 
@@ -1084,6 +1103,9 @@ fn vector_ident(k: usize) -> proc_macro2::Ident {
 struct ConstantVectors {
     plan: Plan,
     of_load: Vec<(usize, usize)>,
+    /// The multiplications by a broadcast reciprocal of a parameter, divisions by it instead
+    /// ([`lanes::divisions`]).
+    divisions: Vec<(usize, usize, Id)>,
 }
 
 fn constant_ident(k: usize) -> proc_macro2::Ident {
@@ -1114,6 +1136,12 @@ fn vector_lets(
             continue;
         }
         let v = |i: &usize| ident(*i);
+        let division = computed.and_then(|c| c.divisions.iter().find(|(op, _, _)| *op == k));
+        if let Some(&(_, dividend, p)) = division {
+            let (x, p) = (ident(dividend), code.operand(p));
+            lets.push((ident(k), quote!(#x / #lanes_ty::splat(#p))));
+            continue;
+        }
         let value = match op {
             LaneOp::Load(st, at) => match st {
                 lanes::State::Q => quote!(#lanes_ty::load(q.as_slice(), #at)),

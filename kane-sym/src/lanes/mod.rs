@@ -194,6 +194,35 @@ fn unsunk(g: &Graph, prepared: &Prepared, dims: [usize; 2], seeds: &[Seed]) -> P
     plan_with(g, prepared, dims, seeds, group_of).plan
 }
 
+/// The multiplications of `plan` by a broadcast reciprocal of a parameter, `(operation, the
+/// other operand, the parameter)`: an evaluation not handed the constants divides by the
+/// parameter instead (one vector division with the parameter broadcast from memory, where the
+/// reciprocal would take a scalar division and a broadcast from a register).
+pub fn divisions(g: &Graph, plan: &Plan) -> Vec<(usize, usize, Id)> {
+    let param = |id: Id| matches!(g.node(id), Node::Sym(s) if s.kind == SymbolKind::Param);
+    // `1 / p`, as a reciprocal or as the node `p^-1`.
+    let parameter = |x: usize| match plan.ops[x] {
+        Op::Splat(Operand::Recip(id)) if param(id) => Some(id),
+        Op::Splat(Operand::Node(id)) => match g.node(id) {
+            Node::Mul(f) if f.len() == 1 && f[0].1 == -1 && param(f[0].0) => Some(f[0].0),
+            _ => None,
+        },
+        _ => None,
+    };
+    plan.ops
+        .iter()
+        .enumerate()
+        .filter_map(|(k, op)| match *op {
+            Op::Mul(a, b) => match (parameter(a), parameter(b)) {
+                (Some(id), _) => Some((k, b, id)),
+                (_, Some(id)) => Some((k, a, id)),
+                _ => None,
+            },
+            _ => None,
+        })
+        .collect()
+}
+
 /// The constant vectors `plan` loads from the constants array, computed from the parameters
 /// instead, for an evaluation that is not handed the constants: the operations, and for each
 /// load of `plan` the operation holding its lanes. `None` if some lane would need a

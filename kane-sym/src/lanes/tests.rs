@@ -58,9 +58,13 @@ fn three_bodies() -> Model {
     )
 }
 
+/// An interpretation's lanes for operation `k` in place of the plan's, given the lanes so far.
+type Replaced<'a> = dyn Fn(usize, &[[f64; 4]]) -> Option<[f64; 4]> + 'a;
+
 /// The plan's vector operations, interpreted lane by lane with the scalars evaluated from
-/// the graph, against the scalar outputs, with the constant vectors loaded and computed from
-/// the parameters: returns the worst relative difference and how many seeds were kept.
+/// the graph, against the scalar outputs, as the prepared evaluation runs them and as the
+/// plain one does (the constant vectors computed from the parameters, reciprocal parameters
+/// divided by): returns the worst relative difference and how many seeds were kept.
 fn check_plan(model: &Model, mut eq: Equations, seed: u64) -> (f64, usize) {
     let mut roots = eq.qdot.clone();
     roots.extend(&eq.udot);
@@ -97,9 +101,13 @@ fn check_plan(model: &Model, mut eq: Equations, seed: u64) -> (f64, usize) {
     };
     // Each operation's lanes; a load of the constants array reads `computed` (by operation)
     // if given.
-    let run = |plan: &Plan, computed: &dyn Fn(usize) -> Option<[f64; 4]>| {
+    let run = |plan: &Plan, computed: &Replaced| {
         let mut v: Vec<[f64; 4]> = Vec::new();
         for (k, op) in plan.ops.iter().enumerate() {
+            if let Some(lanes) = computed(k, &v) {
+                v.push(lanes);
+                continue;
+            }
             let lanes: [f64; 4] = match *op {
                 Op::Load(st, at) => {
                     let kind = match st {
@@ -108,8 +116,7 @@ fn check_plan(model: &Model, mut eq: Equations, seed: u64) -> (f64, usize) {
                     };
                     std::array::from_fn(|k| state(kind, at + k))
                 }
-                Op::LoadConstants(at) => computed(k)
-                    .unwrap_or_else(|| std::array::from_fn(|k| constant(prepared.items[at + k]))),
+                Op::LoadConstants(at) => std::array::from_fn(|k| constant(prepared.items[at + k])),
                 Op::Splat(x) => [scalar(x); 4],
                 Op::Gather(l) => l.map(|l| match l {
                     Lane::Val(x) => scalar(x),
@@ -131,7 +138,7 @@ fn check_plan(model: &Model, mut eq: Equations, seed: u64) -> (f64, usize) {
     // The constant vectors computed from the parameters hold what the array does, in every
     // lane anything reads.
     let (cplan, of_load) = plan_constants(g, &prepared, &plan).expect("constant vectors");
-    let cv = run(&cplan, &|_| None);
+    let cv = run(&cplan, &|_, _| None);
     let live = sink::live_lanes(&plan);
     for &(load, top) in &of_load {
         let Op::LoadConstants(at) = plan.ops[load] else {
@@ -143,9 +150,15 @@ fn check_plan(model: &Model, mut eq: Equations, seed: u64) -> (f64, usize) {
             assert!(err < 1e-14, "constant vector {load}, lane {j}: {err:.1e}");
         }
     }
-    let top_of = |k: usize| of_load.iter().find(|(l, _)| *l == k).map(|&(_, t)| cv[t]);
+    // And the multiplications by a reciprocal parameter that evaluation divides instead.
+    let divided = divisions(g, &plan);
+    let plain = |k: usize, v: &[[f64; 4]]| {
+        let top = of_load.iter().find(|(l, _)| *l == k).map(|&(_, t)| cv[t]);
+        let division = divided.iter().find(|(op, _, _)| *op == k);
+        top.or(division.map(|&(_, a, p)| v[a].map(|x| x / values[p.index()])))
+    };
     let mut worst = 0.0f64;
-    for v in [run(&plan, &|_| None), run(&plan, &top_of)] {
+    for v in [run(&plan, &|_, _| None), run(&plan, &plain)] {
         for (op, seed) in &plan.stores {
             for (k, (o, &id)) in seed.outputs.iter().zip(&seed.values).enumerate() {
                 let want = values[id.index()];
