@@ -1,13 +1,19 @@
-//! Permutations sunk into what they permute. A lane-wise pack read only through permutations
-//! is computed in the order of one of them instead (the permutation goes, the other readers
-//! permute the new pack); a lane-wise pack read through one permutation among other readers
-//! gets a copy computed in that order. The operands are read in the new order: numbers
-//! reordered, broadcasts as they are, permutations composed, an existing permutation reused,
-//! an operand only this pack reads rebuilt the same way. A rewrite is kept where it lowers the
-//! plan's cost, a permutation counting three lane-wise operations: on x86-64 a lane-crossing
-//! shuffle takes the one shuffle port, the rigid body's bottleneck, where the arithmetic has
-//! two, and it sits on a dependency chain. The rigid body's permutations go from 21 to 15
-//! (its third direction-cosine row then reads the Euler-parameter rates' permutations).
+//! The plan rewritten where that lowers its cost, each rewrite exact lane by lane:
+//! - a lane-wise pack read only through permutations is computed in the order of one of them
+//!   (the permutation goes, the other readers permute the new pack);
+//! - a lane-wise pack read through one permutation among other readers gets a copy computed in
+//!   that order;
+//! - a lane-wise pack is computed in another lane order where that makes its operands'
+//!   permutations ones the plan has, its other readers permuting it back;
+//! - a product's factors are traded lane by lane (`a b = b a`) to reuse packs the plan holds.
+//!
+//! Operands follow a new order: numbers reordered, broadcasts as they are, permutations
+//! composed or reused, an operand only this pack reads rebuilt the same way. A permutation
+//! counts three lane-wise operations: on x86-64 a lane-crossing shuffle takes the one shuffle
+//! port, where the multiply-adds have two, and it sits on a dependency chain. The rigid body's
+//! permutations go from 21 to 15 (its third direction-cosine row reads the Euler-parameter
+//! rates' permutations, its gyroscopic product the angular-velocity packs of its cross
+//! products).
 
 use super::{Lane, Op, Plan};
 
