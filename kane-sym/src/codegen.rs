@@ -668,9 +668,13 @@ impl Emit<'_> {
         }
     }
 
-    /// `derivatives_prepared`: everything before the loads (parameter-only values read from
-    /// the constants), then the loads, then the rest; the outputs the lanes plan computes
-    /// ([`crate::lanes`]) in four-lane vectors, each vector after the scalars it reads.
+    /// `derivatives_prepared` and `derivatives_into`: everything before the loads
+    /// (parameter-only values read from the constants), then the loads, then the rest; the
+    /// outputs the lanes plan computes ([`crate::lanes`]) in four-lane vectors, each vector
+    /// after the scalars it reads. And `derivatives`, the same evaluation with the plan's
+    /// constant vectors computed from the parameters and its reciprocal parameters divided by
+    /// (where the plan allows; otherwise the trait's default, `constants()` and the prepared
+    /// evaluation).
     fn derivatives_fn(&self) -> TokenStream {
         let (rt, nq, nu, nb) = (runtime(), self.nq, self.nu, self.nb);
         let k = self.prepared.items.len();
