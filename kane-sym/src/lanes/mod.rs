@@ -105,7 +105,7 @@ pub struct Seed {
 }
 
 /// The vector part of a right-hand side.
-#[derive(Default, Debug)]
+#[derive(Clone, Default, Debug)]
 pub struct Plan {
     /// The operations, each after its operands.
     pub ops: Vec<Op>,

@@ -148,11 +148,7 @@ struct Rewrite<'f> {
 impl<'f> Rewrite<'f> {
     fn new(plan: &Plan, facts: &'f Facts, at: usize) -> Rewrite<'f> {
         Rewrite {
-            plan: Plan {
-                ops: plan.ops.clone(),
-                holds: plan.holds.clone(),
-                stores: plan.stores.clone(),
-            },
+            plan: plan.clone(),
             keys: (0..plan.ops.len()).map(|i| (i, 0)).collect(),
             facts,
             at,
@@ -199,19 +195,13 @@ impl<'f> Rewrite<'f> {
     /// Lane-wise op `x` computed in the order `p`, its operands read in that order.
     fn rebuilt(&mut self, x: usize, p: [u8; 4], need: [bool; 4]) -> usize {
         let op = self.plan.ops[x].clone();
-        let mut args = operands(&op);
-        for a in args.iter_mut() {
-            *a = self.permuted(*a, p, need, Some(x));
-        }
-        let op = match op {
-            Op::Add(..) => Op::Add(args[0], args[1]),
-            Op::Sub(..) => Op::Sub(args[0], args[1]),
-            Op::Mul(..) => Op::Mul(args[0], args[1]),
-            Op::MulAdd(..) => Op::MulAdd(args[0], args[1], args[2]),
-            Op::Neg(_) => Op::Neg(args[0]),
-            Op::Recip(_) => Op::Recip(args[0]),
-            _ => unreachable!("a lane-wise operation"),
-        };
+        let args: Vec<(usize, usize)> = operands(&op)
+            .into_iter()
+            .map(|a| (a, self.permuted(a, p, need, Some(x))))
+            .collect();
+        let op = remap(&op, &|a| {
+            args.iter().find(|&&(o, _)| o == a).map_or(a, |&(_, n)| n)
+        });
         let holds = self.reordered(x, p);
         self.push(op, holds)
     }
@@ -261,7 +251,7 @@ fn sunk(plan: &Plan, facts: &Facts, k: usize) -> Option<Plan> {
     }
     let mut w = Rewrite::new(plan, facts, k);
     let new = w.rebuilt(k, order, need);
-    let mut alias: Vec<usize> = (0..w.plan.ops.len()).collect();
+    let mut aliases = Vec::new();
     for (u, p) in patterns {
         // Reader u wanted lane p[i] of k: lane j of the new pack, where order[j] = p[i].
         let mut q = [0u8; 4];
@@ -271,12 +261,12 @@ fn sunk(plan: &Plan, facts: &Facts, k: usize) -> Option<Plan> {
                 .map_or(i as u8, |j| j as u8);
         }
         if (0..4).all(|i| !live[u][i] || q[i] as usize == i) {
-            alias[u] = new;
+            aliases.push((u, new));
         } else {
             w.plan.ops[u] = Op::Permute(new, q);
         }
     }
-    Some(compact(w.plan, &w.keys, &alias))
+    Some(compact(w.plan, &w.keys, &aliases))
 }
 
 /// The lane orders of lane-wise `k` that could save a permutation: one in which a permuting
@@ -357,14 +347,14 @@ fn reordered(plan: &Plan, facts: &Facts, k: usize, order: [u8; 4]) -> Option<Pla
     }
     let mut w = Rewrite::new(plan, facts, k);
     let new = w.rebuilt(k, order, need);
-    let mut alias: Vec<usize> = (0..w.plan.ops.len()).collect();
+    let mut aliases = Vec::new();
     let mut back = None;
     for &u in &facts.users[k] {
         match plan.ops[u] {
             Op::Permute(_, p) => {
                 let q = p.map(|i| inverse[i as usize]);
                 if (0..4).all(|i| !facts.live[u][i] || q[i] as usize == i) {
-                    alias[u] = new;
+                    aliases.push((u, new));
                 } else {
                     w.plan.ops[u] = Op::Permute(new, q);
                 }
@@ -378,11 +368,7 @@ fn reordered(plan: &Plan, facts: &Facts, k: usize, order: [u8; 4]) -> Option<Pla
             }
         }
     }
-    alias.resize(w.plan.ops.len(), 0);
-    for (i, a) in alias.iter_mut().enumerate().skip(plan.ops.len()) {
-        *a = i;
-    }
-    Some(compact(w.plan, &w.keys, &alias))
+    Some(compact(w.plan, &w.keys, &aliases))
 }
 
 /// The plan with reader `u` of lane-wise `k`, a permutation of it, replaced by `k` computed in
@@ -396,9 +382,7 @@ fn rebuilt_for(plan: &Plan, facts: &Facts, k: usize, u: usize) -> Option<Plan> {
     }
     let mut w = Rewrite::new(plan, facts, u);
     let new = w.rebuilt(k, p, facts.live[u]);
-    let mut alias: Vec<usize> = (0..w.plan.ops.len()).collect();
-    alias[u] = new;
-    Some(compact(w.plan, &w.keys, &alias))
+    Some(compact(w.plan, &w.keys, &[(u, new)]))
 }
 
 /// The plan with product `m`'s factors traded lane by lane (`a b = b a` in each lane, exactly)
@@ -414,10 +398,17 @@ fn commuted(plan: &Plan, facts: &Facts, m: usize) -> Option<Plan> {
     if (0..4).any(|k| live[k] && (ha[k] == Lane::Any || hb[k] == Lane::Any)) {
         return None;
     }
-    // An operation holding `lanes` in every live lane, in place.
+    // What m feeds (the plan is in order: a reader comes after what it reads), which m may
+    // not read in turn.
+    let mut after_m = vec![false; plan.ops.len()];
+    after_m[m] = true;
+    for x in m + 1..plan.ops.len() {
+        after_m[x] = operands(&plan.ops[x]).iter().any(|&a| after_m[a]);
+    }
+    // An operation m does not feed holding `lanes` in every live lane, in place.
     let holding = |lanes: &[Lane; 4]| {
         (0..plan.ops.len())
-            .filter(|&x| x != m)
+            .filter(|&x| !after_m[x])
             .find(|&x| (0..4).all(|k| !live[k] || plan.holds[x][k] == lanes[k]))
     };
     for swap in 1..16u8 {
@@ -433,26 +424,25 @@ fn commuted(plan: &Plan, facts: &Facts, m: usize) -> Option<Plan> {
         let (Some(x), Some(y)) = (holding(&fa), holding(&fb)) else {
             continue;
         };
-        let mut out = Plan {
-            ops: plan.ops.clone(),
-            holds: plan.holds.clone(),
-            stores: plan.stores.clone(),
-        };
-        out.ops[m] = match plan.ops[m] {
+        let mut w = Rewrite::new(plan, facts, m);
+        w.plan.ops[m] = match plan.ops[m] {
             Op::MulAdd(_, _, c) => Op::MulAdd(x, y, c),
             _ => Op::Mul(x, y),
         };
-        let keys: Vec<(usize, usize)> = (0..out.ops.len()).map(|i| (i, 0)).collect();
-        let alias: Vec<usize> = (0..out.ops.len()).collect();
-        return Some(compact(out, &keys, &alias));
+        return Some(compact(w.plan, &w.keys, &[]));
     }
     None
 }
 
 /// The plan's operations sorted by `keys` (which respects their operands), readers of an
-/// aliased operation reading its alias, and only what the stores read kept.
-fn compact(plan: Plan, keys: &[(usize, usize)], alias: &[usize]) -> Plan {
+/// operation `aliases` replaces (`(replaced, by)`) reading its replacement, and only what the
+/// stores read kept.
+fn compact(plan: Plan, keys: &[(usize, usize)], aliases: &[(usize, usize)]) -> Plan {
     let n = plan.ops.len();
+    let mut alias: Vec<usize> = (0..n).collect();
+    for &(replaced, by) in aliases {
+        alias[replaced] = by;
+    }
     let resolve = |mut x: usize| {
         while alias[x] != x {
             x = alias[x];
