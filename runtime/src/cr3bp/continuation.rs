@@ -101,13 +101,25 @@ pub fn pseudo_arclength(
 /// Step free variable `index` from the members `start` (at least one, in order) to `end`
 /// (natural-parameter continuation); the size of each member is that variable. Predictor: secant
 /// through the last two members.
+///
+/// `departs(previous, next)` says why a member is no longer on the family (it slid onto another
+/// one, say), or `None` if it is: the curve ends before the first such member, with that reason,
+/// and no member past it is computed. The starting members are checked the same way.
 pub fn natural_parameter(
     problem: &SymmetricProblem,
-    start: Vec<Corrected>,
+    mut start: Vec<Corrected>,
     index: usize,
     end: f64,
     control: &StepControl,
+    mut departs: impl FnMut(&Corrected, &Corrected) -> Option<String>,
 ) -> Result<Curve, OrbitError> {
+    let mut ended = None;
+    if let Some((k, why)) =
+        (1..start.len()).find_map(|k| departs(&start[k - 1], &start[k]).map(|why| (k, why)))
+    {
+        start.truncate(k);
+        ended = Some(why);
+    }
     let Some(last) = start.last() else {
         return Err(OrbitError::Continuation("no starting member".into()));
     };
@@ -117,8 +129,11 @@ pub fn natural_parameter(
         sizes: start.iter().map(|c| c.x[index]).collect(),
         members: start,
         parameter: Some(index),
-        ended: None,
+        ended,
     };
+    if curve.ended.is_some() {
+        return Ok(curve);
+    }
     let mut ds = control.ds0;
     while curve.members.len() < control.max_members {
         let n = curve.members.len();
@@ -142,6 +157,10 @@ pub fn natural_parameter(
         };
         match correct(problem, guess, &Constraint::Fix { index, value }) {
             Ok(next) => {
+                if let Some(why) = departs(&curve.members[n - 1], &next) {
+                    curve.ended = Some(why);
+                    return Ok(curve);
+                }
                 if next.iterations <= 3 {
                     ds = (ds * 1.5).min(control.ds_max);
                 }

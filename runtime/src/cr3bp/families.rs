@@ -170,7 +170,9 @@ pub fn halo_curve(model: &Cr3bp, point: LibrationPoint, az_max: f64) -> Result<C
 /// The first two members (a_c = 1e-4 and 2e-4) are corrected from the linear forced response;
 /// from there a secant predictor in a_c follows the family. Small steps matter: the in-plane
 /// frequency at L2 is close to 2 W_l, so the half-period problem is nearly degenerate along the
-/// in-plane centre mode and a poor guess slides onto another (large, resonant) orbit.
+/// in-plane centre mode and a poor guess slides onto another (large, resonant) orbit. The
+/// continuation ends before the first member that leaves the family about `point` (see
+/// [`sail_departure`]), so a request past that end costs no more than the family up to it.
 pub fn sail_curve(model: &Cr3bp, point: LibrationPoint, ac_max: f64) -> Result<Curve, OrbitError> {
     let m = modes(model, point, "sail")?;
     let problem = SymmetricProblem::new(*model, OrbitKind::Sail);
@@ -190,17 +192,9 @@ pub fn sail_curve(model: &Cr3bp, point: LibrationPoint, ac_max: f64) -> Result<C
     if ac_max <= 2.0 * SAIL_AC_MIN {
         seeds.truncate(1);
     }
-    let mut curve = natural_parameter(&problem, seeds, 3, ac_max, &SAIL_STEPS)?;
-    if let Some((k, why)) = sail_departure(&problem, model, point, &curve) {
-        curve.ended = Some(format!(
-            "the sail family about {point} is followed up to ac = {}; at ac = {} the continuation's member {why}",
-            crate::display::rounded(curve.sizes[k - 1]),
-            crate::display::rounded(curve.sizes[k]),
-        ));
-        curve.members.truncate(k);
-        curve.sizes.truncate(k);
-    }
-    Ok(curve)
+    natural_parameter(&problem, seeds, 3, ac_max, &SAIL_STEPS, |prev, next| {
+        sail_departure(&problem, model, point, prev, next)
+    })
 }
 
 /// Largest jump (nondimensional, L*) of the initial position between consecutive members of the
@@ -211,16 +205,17 @@ fn distance_from(r: &[f64; 3], p: nalgebra::Vector3<f64>) -> f64 {
     (0..3).map(|i| (r[i] - p[i]).powi(2)).sum::<f64>().sqrt()
 }
 
-/// The index of the first member of a sail curve that is no longer about `point`, and why: its
-/// initial position jumped from the previous member's by more than [`SAIL_MAX_JUMP`] (the
-/// continuation slid onto another family), or it is farther from the point than twice the
-/// point's distance to the nearest primary.
+/// Why `next`, the member after `prev` on a sail curve about `point`, is no longer about the
+/// point, or `None` if it is: its initial position jumped from `prev`'s by more than
+/// [`SAIL_MAX_JUMP`] (the continuation slid onto another family), or it is farther from the point
+/// than twice the point's distance to the nearest primary.
 fn sail_departure(
     problem: &SymmetricProblem,
     model: &Cr3bp,
     point: LibrationPoint,
-    curve: &Curve,
-) -> Option<(usize, String)> {
+    prev: &Corrected,
+    next: &Corrected,
+) -> Option<String> {
     let p = point.position(model);
     let mu = model.mu;
     let nearest = (p[0] + mu).abs().min((p[0] - 1.0 + mu).abs());
@@ -229,28 +224,28 @@ fn sail_departure(
         [s[0], s[1], s[2]]
     };
     let km = |x: f64| crate::display::rounded(x * L_STAR_KM);
-    (1..curve.members.len()).find_map(|k| {
-        let (a, b) = (r(&curve.members[k - 1]), r(&curve.members[k]));
-        let jump = (0..3).map(|i| (b[i] - a[i]).powi(2)).sum::<f64>().sqrt();
-        let far = distance_from(&b, p);
-        if jump > SAIL_MAX_JUMP || jump.is_nan() {
-            Some((
-                k,
-                format!("jumped by {} km from the previous one: it slid onto another family", km(jump)),
-            ))
-        } else if far > 2.0 * nearest || far.is_nan() {
-            Some((
-                k,
-                format!(
-                    "starts {} km from {point}, more than twice {point}'s distance to the nearest primary ({} km)",
-                    km(far),
-                    km(nearest)
-                ),
-            ))
-        } else {
-            None
-        }
-    })
+    let (a, b) = (r(prev), r(next));
+    let jump = (0..3).map(|i| (b[i] - a[i]).powi(2)).sum::<f64>().sqrt();
+    let far = distance_from(&b, p);
+    let why = if jump > SAIL_MAX_JUMP || jump.is_nan() {
+        format!(
+            "jumped by {} km from the previous one: it slid onto another family",
+            km(jump)
+        )
+    } else if far > 2.0 * nearest || far.is_nan() {
+        format!(
+            "starts {} km from {point}, more than twice {point}'s distance to the nearest primary ({} km)",
+            km(far),
+            km(nearest)
+        )
+    } else {
+        return None;
+    };
+    Some(format!(
+        "the sail family about {point} is followed up to ac = {}; at ac = {} the continuation's member {why}",
+        crate::display::rounded(prev.x[3]),
+        crate::display::rounded(next.x[3]),
+    ))
 }
 
 /// The linear forced response at t = 0 to the reference sail: xi = P cos(W t),

@@ -100,6 +100,49 @@ fn sail_orbit_is_periodic_with_the_sunlight_period() {
 }
 
 #[test]
+fn a_sail_curve_ends_before_its_first_departing_member_and_computes_none_past_it() {
+    let m = Cr3bp::default();
+    let problem = SymmetricProblem::new(m, OrbitKind::Sail);
+    let full = sail_curve(&m, LibrationPoint::L2, 0.005).unwrap();
+    assert!(full.ended.is_none(), "{:?}", full.ended);
+    // Every member past ac = 0.002 said to depart: the curve keeps the members before the first
+    // of them, the same as the full curve's, ends with the reason, and asks about nothing after.
+    let mut asked = Vec::new();
+    let cut = natural_parameter(
+        &problem,
+        full.members[..2].to_vec(),
+        3,
+        0.005,
+        &SAIL_STEPS,
+        |_, next| {
+            asked.push(next.x[3]);
+            (next.x[3] > 0.002).then(|| "past 0.002".to_string())
+        },
+    )
+    .unwrap();
+    assert_eq!(cut.ended.as_deref(), Some("past 0.002"));
+    let n = cut.members.len();
+    assert!(n > 2 && n < full.members.len(), "{n} of {}", full.members.len());
+    assert_eq!(cut.sizes[..], full.sizes[..n]);
+    assert!(cut.sizes.iter().all(|&ac| ac <= 0.002));
+    // One question per member after the first, and one for the member that departed.
+    assert_eq!(asked.len(), n);
+    assert!(asked[n - 1] > 0.002);
+    // A departing starting member cuts the curve there, before any step.
+    let seeds = natural_parameter(
+        &problem,
+        full.members[..2].to_vec(),
+        3,
+        0.005,
+        &SAIL_STEPS,
+        |_, _| Some("the second seed".to_string()),
+    )
+    .unwrap();
+    assert_eq!(seeds.members.len(), 1);
+    assert_eq!(seeds.ended.as_deref(), Some("the second seed"));
+}
+
+#[test]
 fn bad_requests_are_errors() {
     let m = Cr3bp::default();
     assert!(matches!(
