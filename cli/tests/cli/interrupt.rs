@@ -77,12 +77,15 @@ fn sigint_leaves_a_complete_partial_result() {
 fn sigint_during_a_coupled_design_ends_it_promptly() {
     let dir = scratch("sigint-design");
     // The coupled design of the spinning sail: minutes of coupled runs in a test build.
-    let scenario = write_scenario(&dir, "design", &scenario_json("v6_control_coupled_0p2"));
+    // The design starts after an uncorrected flight to 0.01 rev (0.2 rev in the scenario file,
+    // which takes up to 4 s on an idle machine and more under load: it failed so under a load of
+    // 9), about 0.2 s here; the design after it runs for minutes, so a signal after 2 s lands
+    // inside it even with the flight ten times slower.
+    let mut v = scenario_json("v6_control_coupled_0p2");
+    v["control"]["start_revolutions"] = serde_json::json!(0.01);
+    let scenario = write_scenario(&dir, "design", &v);
     let out = dir.join("out");
-    // The uncorrected flight to 0.2 rev takes well under 4 s on an idle machine, but more than
-    // 4 s with both cores busy (it failed so under a load of 9); the design after it runs for
-    // minutes, so a signal after 10 s still lands inside it.
-    let (o, after_signal, staging) = interrupt_run(&dir, &scenario, &out, Duration::from_secs(10));
+    let (o, after_signal, staging) = interrupt_run(&dir, &scenario, &out, Duration::from_secs(2));
     assert_eq!(o.code, Some(130), "{o:?}");
     assert!(
         o.error_line().contains("during the turn-and-hold design"),
