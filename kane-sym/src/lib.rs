@@ -28,5 +28,9 @@ pub mod lanes;
 pub mod model;
 pub mod prepare;
 pub mod solve;
+// Every stage on `quote!` input through the public API; a unit test, not an integration test
+// (see Cargo.toml).
+#[cfg(test)]
+mod stages_test;
 
 pub use expand::{derive_model, expand};

@@ -1,14 +1,15 @@
-//! Each stage of the macro on `quote!` input, through the engine's public API: declare, analyse,
-//! derive (checked numerically against a pendulum written by hand), generate, and expand.
+//! Each stage of the macro on `quote!` input, through the engine's public API (only `pub`
+//! items are used): declare, analyse, derive (checked numerically against a pendulum written by
+//! hand), generate, and expand.
 
-use kane_sym::codegen::generate;
-use kane_sym::ctxt::Ctxt;
-use kane_sym::expr::{Evaluator, SymbolKind};
-use kane_sym::kane::derive;
-use kane_sym::model::analyse::analyse;
-use kane_sym::model::declare::{declarations, JointKindDecl, ReferenceDecl, RootDecl};
-use kane_sym::model::syntax::Attribute;
-use kane_sym::model::Model;
+use crate::codegen::generate;
+use crate::ctxt::Ctxt;
+use crate::expr::{Evaluator, SymbolKind};
+use crate::kane::derive;
+use crate::model::analyse::analyse;
+use crate::model::declare::{declarations, JointKindDecl, ReferenceDecl, RootDecl};
+use crate::model::syntax::Attribute;
+use crate::model::Model;
 use proc_macro2::TokenStream;
 use quote::quote;
 
@@ -130,7 +131,7 @@ fn generate_emits_the_trait_impls_without_allocation() {
 
 #[test]
 fn expand_keeps_the_struct_next_to_the_errors() {
-    let out = kane_sym::expand(
+    let out = crate::expand(
         quote!(
             root = fixed(B),
             body(B, mass = m, inertia = diag(1.0, 1.0, 1.0))
@@ -152,7 +153,7 @@ fn expand_keeps_the_struct_next_to_the_errors() {
 
 /// Operation counts of `derivatives_prepared` and `constants` for a floating bus with one panel
 /// on a hinge declared with `joint` (its keys after the ends).
-fn hinge_operations(joint: &str) -> kane_sym::codegen::Operations {
+fn hinge_operations(joint: &str) -> crate::codegen::Operations {
     let attr = format!(
         "root = floating(B, orientation = euler_parameters, angular = [u1, u2, u3], linear = [u5, u6, u7]),
          body(B, mass = 10.0, inertia = diag(1.0, 2.0, 3.0)),
@@ -161,7 +162,7 @@ fn hinge_operations(joint: &str) -> kane_sym::codegen::Operations {
              to_child = [0.0, 1.0, 0.0], {joint}))"
     );
     let item = syn::parse_str("struct M { tilt: f64, k: f64 }").unwrap();
-    let (model, mut eq) = kane_sym::derive_model(attr.parse().unwrap(), &item).unwrap();
+    let (model, mut eq) = crate::derive_model(attr.parse().unwrap(), &item).unwrap();
     generate(&model, &mut eq).operations
 }
 
