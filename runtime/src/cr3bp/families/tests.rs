@@ -122,7 +122,11 @@ fn a_sail_curve_ends_before_its_first_departing_member_and_computes_none_past_it
     .unwrap();
     assert_eq!(cut.ended.as_deref(), Some("past 0.002"));
     let n = cut.members.len();
-    assert!(n > 2 && n < full.members.len(), "{n} of {}", full.members.len());
+    assert!(
+        n > 2 && n < full.members.len(),
+        "{n} of {}",
+        full.members.len()
+    );
     assert_eq!(cut.sizes[..], full.sizes[..n]);
     assert!(cut.sizes.iter().all(|&ac| ac <= 0.002));
     // One question per member after the first, and one for the member that departed.
