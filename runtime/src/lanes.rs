@@ -83,6 +83,12 @@ mod avx2 {
             F64x4(unsafe { _mm256_fmadd_pd(self.0, a.0, b.0) })
         }
 
+        /// The square root of every lane, correctly rounded.
+        #[inline(always)]
+        pub fn sqrt(self) -> F64x4 {
+            F64x4(unsafe { _mm256_sqrt_pd(self.0) })
+        }
+
         /// Lanes picked from `self`: lane k of the result is lane `(P >> 2k) & 3` of `self`.
         #[inline(always)]
         pub fn permute<const P: i32>(self) -> F64x4 {
@@ -193,6 +199,12 @@ mod portable {
         #[inline(always)]
         pub fn mul_add(self, a: F64x4, b: F64x4) -> F64x4 {
             F64x4(core::array::from_fn(|k| self.0[k].mul_add(a.0[k], b.0[k])))
+        }
+
+        /// The square root of every lane, correctly rounded.
+        #[inline(always)]
+        pub fn sqrt(self) -> F64x4 {
+            F64x4(self.0.map(f64::sqrt))
         }
 
         /// Lanes picked from `self`: lane k of the result is lane `(P >> 2k) & 3` of `self`.
@@ -309,6 +321,8 @@ mod tests {
         same(v(0) - v(2), p(0) - p(2), "sub");
         same(v(3) * v(4), p(3) * p(4), "mul");
         same(v(4) / v(0), p(4) / p(0), "div");
+        same(v(2).sqrt(), p(2).sqrt(), "sqrt");
+        same(v(3).sqrt(), p(3).sqrt(), "sqrt");
         same(-v(1), -p(1), "neg");
         same(
             v(0).mul_add(v(1), v(4)),

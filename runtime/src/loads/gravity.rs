@@ -10,7 +10,11 @@
 //! every term of which is formed from rho directly (Battin, An Introduction to the Mathematics
 //! and Methods of Astrodynamics, §8.4).
 
+use std::ops::{Add, Div, Mul, Sub};
+
 use nalgebra::Vector3;
+
+use crate::lanes::F64x4;
 
 /// The reference point as seen from one primary, with what every body's offset from it reuses
 /// (the powers of |d| are formed once per primary, not once per body).
@@ -30,7 +34,7 @@ pub struct FromPrimary {
 }
 
 /// One body's offset `rho` from the reference point, seen from one primary.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Default)]
 pub struct Offset {
     /// r = d + rho: the body relative to the primary (m).
     pub r: Vector3<f64>,
@@ -69,26 +73,119 @@ impl FromPrimary {
         &self.d
     }
 
-    /// The Encke difference and the gravity-gradient factor at offset `rho` (m). With
-    /// s = 1 + q = |r|^2 / |d|^2, one square root gives s^(3/2) = |r|^3 / |d|^3 and one
-    /// division P = 1 / ((1 + s^(3/2)) s^(3/2) s) every quotient: 1 / (1 + s^(3/2)) = P s^(3/2) s,
-    /// |d|^3 / |r|^3 = P (1 + s^(3/2)) s and |d|^5 / |r|^5 = P (1 + s^(3/2)).
+    /// The Encke difference and the gravity-gradient factor at offset `rho` (m); see
+    /// [`encke_scalars`].
     #[inline]
     pub fn at(&self, rho: Vector3<f64>) -> Offset {
-        let q = rho.dot(&(self.two_d + rho)) * self.inv_d2;
-        let s = 1.0 + q;
-        let s_three_halves = s * s.sqrt();
-        let s_five_halves = s_three_halves * s;
-        let one_plus = 1.0 + s_three_halves;
-        let p = 1.0 / (one_plus * s_five_halves);
-        let p_one_plus = p * one_plus;
-        let f = q * (3.0 + 3.0 * q + q * q) * (p * s_five_halves);
+        let [c, f, gradient_factor] =
+            encke_scalars(self.q(&rho), self.gm_inv_d3, self.three_gm_inv_d5);
+        self.offset(rho, c, f, gradient_factor)
+    }
+
+    /// [`Self::at`] for four (primary, offset) pairs at once, the same operations lane by lane
+    /// (to rounding: the compiler may fuse multiply-adds differently): one vector square root
+    /// and one vector division for the four instead of four of each, whose latencies a body's
+    /// loads otherwise wait on in turn.
+    #[inline]
+    pub fn at_four(p: [&FromPrimary; 4], rho: [&Vector3<f64>; 4]) -> [Offset; 4] {
+        let [c, f, g] = encke_scalars(
+            F64x4::new(
+                p[0].q(rho[0]),
+                p[1].q(rho[1]),
+                p[2].q(rho[2]),
+                p[3].q(rho[3]),
+            ),
+            F64x4::new(
+                p[0].gm_inv_d3,
+                p[1].gm_inv_d3,
+                p[2].gm_inv_d3,
+                p[3].gm_inv_d3,
+            ),
+            F64x4::new(
+                p[0].three_gm_inv_d5,
+                p[1].three_gm_inv_d5,
+                p[2].three_gm_inv_d5,
+                p[3].three_gm_inv_d5,
+            ),
+        );
+        let (c, f, g) = (c.to_array(), f.to_array(), g.to_array());
+        // Written out: `array::map` is not inlined here and passes every offset through memory.
+        [
+            p[0].offset(*rho[0], c[0], f[0], g[0]),
+            p[1].offset(*rho[1], c[1], f[1], g[1]),
+            p[2].offset(*rho[2], c[2], f[2], g[2]),
+            p[3].offset(*rho[3], c[3], f[3], g[3]),
+        ]
+    }
+
+    /// q = (|r|^2 - |d|^2) / |d|^2 = rho . (2 d + rho) / |d|^2, formed from rho directly.
+    #[inline(always)]
+    fn q(&self, rho: &Vector3<f64>) -> f64 {
+        rho.dot(&(self.two_d + rho)) * self.inv_d2
+    }
+
+    /// The offset `rho` with the scalars of [`encke_scalars`].
+    #[inline(always)]
+    fn offset(&self, rho: Vector3<f64>, c: f64, f: f64, gradient_factor: f64) -> Offset {
         Offset {
             r: self.d + rho,
-            gravity_difference: (self.gm_inv_d3 * (p_one_plus * s)) * (f * self.d - rho),
-            gradient_factor: self.three_gm_inv_d5 * p_one_plus,
+            gravity_difference: c * (f * self.d - rho),
+            gradient_factor,
         }
     }
+}
+
+/// The number types [`encke_scalars`] runs on: `f64` for one offset, [`F64x4`] for four.
+trait Lanes:
+    Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self>
+{
+    fn splat(x: f64) -> Self;
+    fn sqrt(self) -> Self;
+}
+
+impl Lanes for f64 {
+    #[inline(always)]
+    fn splat(x: f64) -> f64 {
+        x
+    }
+    #[inline(always)]
+    fn sqrt(self) -> f64 {
+        f64::sqrt(self)
+    }
+}
+
+impl Lanes for F64x4 {
+    #[inline(always)]
+    fn splat(x: f64) -> F64x4 {
+        F64x4::splat(x)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> F64x4 {
+        F64x4::sqrt(self)
+    }
+}
+
+/// The scalars of an offset from q = (|r|^2 - |d|^2) / |d|^2 and its primary's GM / |d|^3 and
+/// 3 GM / |d|^5: `[c, F, 3 GM / |r|^5]`, the gravity difference being c (F d - rho) with
+/// c = GM / |r|^3. With s = 1 + q = |r|^2 / |d|^2, one square root gives
+/// s^(3/2) = |r|^3 / |d|^3 and one division P = 1 / ((1 + s^(3/2)) s^(3/2) s) every quotient:
+/// 1 / (1 + s^(3/2)) = P s^(3/2) s, |d|^3 / |r|^3 = P (1 + s^(3/2)) s and
+/// |d|^5 / |r|^5 = P (1 + s^(3/2)).
+#[inline(always)]
+fn encke_scalars<T: Lanes>(q: T, gm_inv_d3: T, three_gm_inv_d5: T) -> [T; 3] {
+    let one = T::splat(1.0);
+    let s = one + q;
+    let s_three_halves = s * s.sqrt();
+    let s_five_halves = s_three_halves * s;
+    let one_plus = one + s_three_halves;
+    let p = one / (one_plus * s_five_halves);
+    let p_one_plus = p * one_plus;
+    let f = q * (T::splat(3.0) + T::splat(3.0) * q + q * q) * (p * s_five_halves);
+    [
+        gm_inv_d3 * (p_one_plus * s),
+        f,
+        three_gm_inv_d5 * p_one_plus,
+    ]
 }
 
 /// g_P(d + rho) - g_P(d) for a point mass of parameter `gm` (m^3/s^2); `d` is the reference
@@ -206,6 +303,41 @@ mod tests {
             let want = 3.0 * gm / (d + rho).norm().powi(5);
             assert!((o.gradient_factor / want - 1.0).abs() < 1e-14);
             assert_eq!(o.r, d + rho);
+        }
+    }
+
+    #[test]
+    fn four_offsets_at_once_are_the_offsets_one_by_one() {
+        let earth = FromPrimary::new(gm_earth_m3_s2(), Vector3::new(3.2e8, 1.0e6, 2.0e7));
+        let moon = FromPrimary::new(gm_moon_m3_s2(), Vector3::new(-6.0e7, 1.0e6, 2.0e7));
+        let rho = [
+            Vector3::new(1e-3, 0.0, 0.0),
+            Vector3::new(3e6, -1e6, 5e5),
+            Vector3::new(-2.5, 7.0, 0.3),
+            Vector3::zeros(),
+        ];
+        let four = FromPrimary::at_four(
+            [&earth, &moon, &moon, &earth],
+            [&rho[0], &rho[1], &rho[2], &rho[3]],
+        );
+        for (k, p) in [&earth, &moon, &moon, &earth].into_iter().enumerate() {
+            let one = p.at(rho[k]);
+            // The same operations in each lane; the compiler may fuse multiply-adds differently
+            // in the two, so the results agree to a few roundings, not necessarily bit for bit.
+            let close = |a: f64, b: f64, scale: f64| (a - b).abs() <= 4.0 * f64::EPSILON * scale;
+            let g = one.gravity_difference.norm();
+            for i in 0..3 {
+                assert!(
+                    close(four[k].gravity_difference[i], one.gravity_difference[i], g),
+                    "{k}"
+                );
+                assert_eq!(four[k].r[i], one.r[i]);
+            }
+            assert!(close(
+                four[k].gradient_factor,
+                one.gradient_factor,
+                one.gradient_factor
+            ));
         }
     }
 

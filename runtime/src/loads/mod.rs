@@ -84,25 +84,46 @@ pub fn body_loads<const NB: usize, const NA: usize>(
 ) -> Loads<NB, NA> {
     let instant = LoadInstant::new(t, reference, environment);
     let mut loads = Loads::zero();
-    for i in 0..NB {
-        let (k, mp) = (&kinematics[i], &mass[i]);
-        let c_ia = k.dcm.transpose();
-        let mut force_a = Vector3::zeros();
-        let mut torque_b = Vector3::zeros();
-        for primary in &instant.primaries {
-            let o = primary.at(k.position);
-            force_a += mp.mass * o.gravity_difference;
-            if environment.gravity_gradient {
-                let r_b = c_ia * o.r;
-                torque_b +=
-                    gravity_gradient::torque_with_factor(o.gradient_factor, &r_b, &mp.inertia);
-            }
+    // Two bodies at a time, their four (body, primary) offsets in one set of lanes; an odd last
+    // body fills the other two lanes with itself.
+    let [earth, moon] = &instant.primaries;
+    for i in (0..NB).step_by(2) {
+        let j = (i + 1).min(NB - 1);
+        let (ri, rj) = (&kinematics[i].position, &kinematics[j].position);
+        let [ie, im, je, jm] =
+            gravity::FromPrimary::at_four([earth, moon, earth, moon], [ri, ri, rj, rj]);
+        let (fi, ti) = body_load(&[ie, im], &kinematics[i], &mass[i], &instant, environment);
+        (loads.force[i], loads.torque[i]) = (fi, ti);
+        if j != i {
+            let (fj, tj) = body_load(&[je, jm], &kinematics[j], &mass[j], &instant, environment);
+            (loads.force[j], loads.torque[j]) = (fj, tj);
         }
-        if let Some(sail) = &instant.sail {
-            force_a += mp.mass * sail.relative_acceleration(&k.dcm.column(0).into_owned());
-        }
-        loads.force[i] = c_ia * force_a;
-        loads.torque[i] = torque_b;
     }
     loads
+}
+
+/// The force and torque on one body (body-frame components, N and N m) from its offsets from
+/// Earth and Moon.
+#[inline(always)]
+fn body_load(
+    offsets: &[gravity::Offset; 2],
+    k: &BodyKinematics,
+    mp: &MassProperties,
+    instant: &LoadInstant,
+    environment: &Environment,
+) -> (Vector3<f64>, Vector3<f64>) {
+    let c_ia = k.dcm.transpose();
+    let mut force_a = Vector3::zeros();
+    let mut torque_b = Vector3::zeros();
+    for o in offsets {
+        force_a += mp.mass * o.gravity_difference;
+        if environment.gravity_gradient {
+            let r_b = c_ia * o.r;
+            torque_b += gravity_gradient::torque_with_factor(o.gradient_factor, &r_b, &mp.inertia);
+        }
+    }
+    if let Some(sail) = &instant.sail {
+        force_a += mp.mass * sail.relative_acceleration(&k.dcm.column(0).into_owned());
+    }
+    (c_ia * force_a, torque_b)
 }
