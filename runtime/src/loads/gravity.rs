@@ -34,7 +34,7 @@ pub struct FromPrimary {
 }
 
 /// One body's offset `rho` from the reference point, seen from one primary.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug)]
 pub struct Offset {
     /// r = d + rho: the body relative to the primary (m).
     pub r: Vector3<f64>,
