@@ -86,7 +86,10 @@ impl FromPrimary {
     /// (to rounding: the compiler may fuse multiply-adds differently): one vector square root
     /// and one vector division for the four instead of four of each, whose latencies a body's
     /// loads otherwise wait on in turn.
-    #[inline]
+    // Always inlined: returned from a call, the offsets go through memory and are reloaded
+    // sixteen bytes at a time from eight-byte stores (in the `kane` program, where the compiler
+    // did not inline it, the speed case took 235 ns per evaluation instead of 170).
+    #[inline(always)]
     pub fn at_four(p: [&FromPrimary; 4], rho: [&Vector3<f64>; 4]) -> [Offset; 4] {
         let [c, f, g] = encke_scalars(
             F64x4::new(
