@@ -171,8 +171,10 @@ pub fn halo_curve(model: &Cr3bp, point: LibrationPoint, az_max: f64) -> Result<C
 /// from there a secant predictor in a_c follows the family. Small steps matter: the in-plane
 /// frequency at L2 is close to 2 W_l, so the half-period problem is nearly degenerate along the
 /// in-plane centre mode and a poor guess slides onto another (large, resonant) orbit. The
-/// continuation ends before the first member that leaves the family about `point` (see
-/// [`sail_departure`]), so a request past that end costs no more than the family up to it.
+/// continuation ends before the first member that leaves the family about `point` (its initial
+/// position jumps by more than 0.01 L* from the previous member's, or lies farther from the point
+/// than twice the point's distance to the nearest primary), so a request past that end costs no
+/// more than the family up to it.
 pub fn sail_curve(model: &Cr3bp, point: LibrationPoint, ac_max: f64) -> Result<Curve, OrbitError> {
     let m = modes(model, point, "sail")?;
     let problem = SymmetricProblem::new(*model, OrbitKind::Sail);
