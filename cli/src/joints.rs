@@ -5,7 +5,7 @@
 //! |---|---|
 //! | revolute | `<angle>_deg`, `<speed>_rad_s` |
 //! | prismatic | `<displacement>_m`, `<speed>_m_s` |
-//! | spherical | `<child>_euler_parameters` [4] (unit norm), `<child>_euler_321_deg` or `<child>_euler_323_deg` [3] (the child's frame relative to the joint frame), `<child>_rad_s` [3] (omega of the child relative to the parent, child-frame components) |
+//! | spherical | `<child>_euler_parameters` \[4\] (unit norm), `<child>_euler_321_deg` or `<child>_euler_323_deg` \[3\] (the child's frame relative to the joint frame), `<child>_rad_s` \[3\] (omega of the child relative to the parent, child-frame components) |
 //!
 //! Slots without a key start at zero, a spherical joint aligned with its joint frame.
 

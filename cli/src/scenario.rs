@@ -232,8 +232,8 @@ pub struct InitialSpec {
     pub angular_velocity: AngularVelocitySpec,
     /// Joint coordinates and speeds by name with their unit: `<angle>_deg` and
     /// `<speed>_rad_s` for revolute joints, `<displacement>_m` and `<speed>_m_s` for prismatic
-    /// ones (`{"beta_deg": 0, "u4_rad_s": 10}`), `<child>_euler_parameters` [4],
-    /// `<child>_euler_321_deg` or `<child>_euler_323_deg` [3] and `<child>_rad_s` [3] for
+    /// ones (`{"beta_deg": 0, "u4_rad_s": 10}`), `<child>_euler_parameters` \[4\],
+    /// `<child>_euler_321_deg` or `<child>_euler_323_deg` \[3\] and `<child>_rad_s` \[3\] for
     /// spherical ones (`crate::joints`); every other joint slot starts at zero, a spherical
     /// joint aligned.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]

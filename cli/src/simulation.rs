@@ -395,7 +395,8 @@ pub struct Trajectory {
 }
 
 impl Trajectory {
-    /// Column names of `trajectory.csv`, no two alike (see [`ColumnNames`]).
+    /// Column names of `trajectory.csv`, no two alike (a private `ColumnNames` gives the
+    /// suffixes that keep them apart).
     pub fn header(&self) -> Vec<String> {
         let mut h: Vec<String> = ATTITUDE_COLUMNS.map(String::from).to_vec();
         h.extend(self.joint_columns.iter().cloned());

@@ -73,8 +73,10 @@ impl FromPrimary {
         &self.d
     }
 
-    /// The Encke difference and the gravity-gradient factor at offset `rho` (m); see
-    /// [`encke_scalars`].
+    /// The Encke difference and the gravity-gradient factor at offset `rho` (m). With
+    /// s = 1 + q = |r|^2 / |d|^2, one square root gives s^(3/2) = |r|^3 / |d|^3 and one
+    /// division P = 1 / ((1 + s^(3/2)) s^(3/2) s) every quotient: 1 / (1 + s^(3/2)) = P s^(3/2) s,
+    /// |d|^3 / |r|^3 = P (1 + s^(3/2)) s and |d|^5 / |r|^5 = P (1 + s^(3/2)).
     #[inline]
     pub fn at(&self, rho: Vector3<f64>) -> Offset {
         let [c, f, gradient_factor] =
@@ -170,10 +172,7 @@ impl Lanes for F64x4 {
 
 /// The scalars of an offset from q = (|r|^2 - |d|^2) / |d|^2 and its primary's GM / |d|^3 and
 /// 3 GM / |d|^5: `[c, F, 3 GM / |r|^5]`, the gravity difference being c (F d - rho) with
-/// c = GM / |r|^3. With s = 1 + q = |r|^2 / |d|^2, one square root gives
-/// s^(3/2) = |r|^3 / |d|^3 and one division P = 1 / ((1 + s^(3/2)) s^(3/2) s) every quotient:
-/// 1 / (1 + s^(3/2)) = P s^(3/2) s, |d|^3 / |r|^3 = P (1 + s^(3/2)) s and
-/// |d|^5 / |r|^5 = P (1 + s^(3/2)).
+/// c = GM / |r|^3; the quotients as [`FromPrimary::at`] describes.
 #[inline(always)]
 fn encke_scalars<T: Lanes>(q: T, gm_inv_d3: T, three_gm_inv_d5: T) -> [T; 3] {
     let one = T::splat(1.0);
