@@ -227,7 +227,7 @@ fn sail_departure(
     };
     let km = |x: f64| crate::display::rounded(x * L_STAR_KM);
     let (a, b) = (r(prev), r(next));
-    let jump = (0..3).map(|i| (b[i] - a[i]).powi(2)).sum::<f64>().sqrt();
+    let jump = distance_from(&b, a.into());
     let far = distance_from(&b, p);
     let why = if jump > SAIL_MAX_JUMP || jump.is_nan() {
         format!(
